@@ -1,0 +1,33 @@
+# The two commands: `make reproduce` (every figure and the claims table at the
+# paper's scale) and `make test`.  Both create .venv from requirements.txt.
+PY      ?= python3
+VENV    := .venv
+BIN     := $(VENV)/bin
+PARAMS  ?= params/paper.yaml
+export PYTHONHASHSEED := 0
+
+.PHONY: reproduce smoke test bench venv clean-cache
+
+$(BIN)/.installed: requirements.txt pyproject.toml
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --disable-pip-version-check -r requirements.txt
+	$(BIN)/pip install --quiet --disable-pip-version-check --no-deps -e .
+	$(BIN)/python -m ipykernel install --sys-prefix --name python3 >/dev/null
+	touch $@
+
+venv: $(BIN)/.installed
+
+reproduce: venv
+	$(BIN)/python -m prlib.reproduce --params $(PARAMS)
+
+smoke: venv
+	$(BIN)/python -m prlib.reproduce --params params/smoke.yaml --output build/smoke
+
+test: venv
+	$(BIN)/python -m pytest -q
+
+bench: venv
+	$(BIN)/python benchmarks/bench_engine.py
+
+clean-cache:
+	rm -rf cache

@@ -1,0 +1,256 @@
+"""The office domain of Sec. 3 and Sec. 6: the map, its rooms, and tasks.
+
+A *domain* (Definition 1) is the map with its noisy dynamics; a *task*
+(Definition 2) is a goal cell on it.  Cells are ``(x, y) = (column, row)``,
+row 0 at the top; the state of a cell is ``s = y * width + x``, so the 24 x 21
+office has 504 states (wall cells included, never visited) and 4 actions
+``N, E, S, W``.  The dynamics themselves live in :mod:`prlib.kernels`.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+#: Map symbols: '-' wall, 'r' room, 'c' corridor, 'd' door.
+WALL, ROOM, CORRIDOR, DOOR = "-", "r", "c", "d"
+SYMBOLS = (WALL, ROOM, CORRIDOR, DOOR)
+
+#: Actions in kernel order and their unit moves (dx, dy); North is row - 1.
+ACTIONS = ("N", "E", "S", "W")
+MOVES = ((0, -1), (1, 0), (0, 1), (-1, 0))
+
+#: Goal cells of the tasks of Fig. 1 (``../shared/paper/office_map.txt``).
+NAMED_GOALS = {
+    "omega": (18, 1),
+    "omega1": (15, 2),
+    "omega2": (3, 2),
+    "omega3": (3, 18),
+    "omega4": (20, 18),
+    "omega5": (20, 2),
+}
+
+
+def parse_map(text: str) -> np.ndarray:
+    """Parse a map text into a 2-D array of symbols, ``grid[y, x]``.
+
+    Lines starting with ``#`` and blank lines are ignored.  The map must be
+    rectangular, use only the symbols of :data:`SYMBOLS` and have at least
+    one free cell.  Cells off the grid count as wall, so a border of walls is
+    not required.
+    """
+    rows = [ln.rstrip("\n\r") for ln in text.splitlines()]
+    rows = [ln for ln in rows if ln.strip() and not ln.lstrip().startswith("#")]
+    if not rows:
+        raise ValueError("map: no grid rows found (only comments or blank lines)")
+    width = len(rows[0])
+    for y, ln in enumerate(rows):
+        if len(ln) != width:
+            raise ValueError(
+                f"map: row {y} has {len(ln)} columns, row 0 has {width}; "
+                "the map must be rectangular"
+            )
+        for x, ch in enumerate(ln):
+            if ch not in SYMBOLS:
+                raise ValueError(
+                    f"map: unknown symbol {ch!r} at row {y}, column {x}; "
+                    f"allowed symbols are {''.join(SYMBOLS)!r}"
+                )
+    grid = np.array([list(ln) for ln in rows], dtype="<U1")
+    if not (grid != WALL).any():
+        raise ValueError("map: no free cell (every cell is a wall)")
+    return grid
+
+
+def _label_regions(mask: np.ndarray) -> tuple[np.ndarray, int]:
+    """4-connected components of ``mask``; -1 outside it."""
+    labels = np.full(mask.shape, -1, dtype=np.int64)
+    n = 0
+    h, w = mask.shape
+    for y0 in range(h):
+        for x0 in range(w):
+            if not mask[y0, x0] or labels[y0, x0] >= 0:
+                continue
+            stack = [(y0, x0)]
+            labels[y0, x0] = n
+            while stack:
+                y, x = stack.pop()
+                for dx, dy in MOVES:
+                    yy, xx = y + dy, x + dx
+                    if 0 <= yy < h and 0 <= xx < w and mask[yy, xx] and labels[yy, xx] < 0:
+                        labels[yy, xx] = n
+                        stack.append((yy, xx))
+            n += 1
+    return labels, n
+
+
+@dataclass(frozen=True, eq=False)
+class Domain:
+    """A grid domain <S, A, T> (Definition 1): map, rooms and state indexing."""
+
+    grid: np.ndarray  # symbols, grid[y, x]
+    name: str = "office"
+    wall: np.ndarray = field(init=False, repr=False)  # uint8 [y, x], 1 = wall
+    rooms: np.ndarray = field(init=False, repr=False)  # room id [y, x], -1 = no room
+    n_rooms: int = field(init=False)
+
+    def __post_init__(self):
+        wall = (self.grid == WALL).astype(np.uint8)
+        rooms, n_rooms = _label_regions(self.grid == ROOM)
+        for name, value in (("wall", wall), ("rooms", rooms)):
+            value.setflags(write=False)
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "n_rooms", n_rooms)
+
+    @classmethod
+    def from_text(cls, text: str, name: str = "custom") -> "Domain":
+        return cls(parse_map(text), name=name)
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> "Domain":
+        p = Path(path)
+        return cls(parse_map(p.read_text()), name=p.stem)
+
+    @property
+    def height(self) -> int:
+        return self.grid.shape[0]
+
+    @property
+    def width(self) -> int:
+        return self.grid.shape[1]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(rows, columns) of the map."""
+        return self.grid.shape
+
+    @property
+    def n_states(self) -> int:
+        return self.width * self.height
+
+    @property
+    def n_actions(self) -> int:
+        return len(ACTIONS)
+
+    def state(self, cell: tuple[int, int]) -> int:
+        x, y = cell
+        return int(y) * self.width + int(x)
+
+    def cell(self, state: int) -> tuple[int, int]:
+        return int(state) % self.width, int(state) // self.width
+
+    def is_free(self, cell: tuple[int, int]) -> bool:
+        x, y = cell
+        return 0 <= x < self.width and 0 <= y < self.height and not self.wall[y, x]
+
+    @property
+    def free_states(self) -> np.ndarray:
+        """State indices of every non-wall cell, in row-major order."""
+        ys, xs = np.nonzero(self.wall == 0)
+        return (ys * self.width + xs).astype(np.int64)
+
+    def room_of(self, cell: tuple[int, int]) -> int:
+        """Room id of a cell (0 .. n_rooms-1), or -1 for corridor, door, wall."""
+        x, y = cell
+        return int(self.rooms[y, x])
+
+    def room_cells(self, room: int) -> list[tuple[int, int]]:
+        ys, xs = np.nonzero(self.rooms == room)
+        return [(int(x), int(y)) for y, x in zip(ys, xs)]
+
+
+def office() -> Domain:
+    """The 24 x 21 office domain of Fig. 1, from the package's ``office.txt``."""
+    text = resources.files("prlib").joinpath("office.txt").read_text()
+    return Domain(parse_map(text), name="office")
+
+
+@dataclass(frozen=True)
+class Task:
+    """A task (Definition 2): the domain's reward function, 1 at the goal cell."""
+
+    goal: tuple[int, int]
+    name: str = ""
+    domain: Domain = field(default_factory=lambda: OFFICE, repr=False, compare=False)
+
+    def __post_init__(self):
+        try:
+            x, y = (int(v) for v in self.goal)
+        except (TypeError, ValueError):
+            raise ValueError(f"goal: expected a cell (x, y), got {self.goal!r}") from None
+        d = self.domain
+        if not (0 <= x < d.width and 0 <= y < d.height):
+            raise ValueError(
+                f"goal: cell ({x}, {y}) is off the map; x must be in [0, {d.width - 1}], "
+                f"y in [0, {d.height - 1}]"
+            )
+        if d.wall[y, x]:
+            raise ValueError(f"goal: cell ({x}, {y}) is a wall; a goal must be a free cell")
+        object.__setattr__(self, "goal", (x, y))
+        if not self.name:
+            object.__setattr__(self, "name", f"goal({x},{y})")
+
+    @property
+    def state(self) -> int:
+        return self.domain.state(self.goal)
+
+    @property
+    def room(self) -> int:
+        return self.domain.room_of(self.goal)
+
+
+OFFICE = office()
+
+
+def task(name: str) -> Task:
+    """A named task of Fig. 1: ``omega``, ``omega1`` ... ``omega5``."""
+    key = str(name).lower().replace("ω", "omega").replace("_", "")
+    if key not in NAMED_GOALS:
+        raise ValueError(
+            f"task: unknown task name {name!r}; known tasks are {', '.join(NAMED_GOALS)}"
+        )
+    return Task(NAMED_GOALS[key], name=key)
+
+
+def as_task(t: "Task | str | tuple[int, int]", domain: Domain | None = None) -> Task:
+    """Accept a Task, a task name or a goal cell."""
+    if isinstance(t, Task):
+        return t
+    if isinstance(t, str):
+        return task(t)
+    return Task(tuple(t), domain=domain or OFFICE)
+
+
+def task_distribution(n: int = 50, seed: int = 2013, domain: Domain | None = None,
+                      min_per_room: int = 3) -> list[Task]:
+    """The task distribution of Fig. 6: ``n`` distinct goal cells in the rooms.
+
+    Every room gets ``min_per_room`` goals; the rest go to rooms drawn with
+    probability proportional to their free area.  Cells are drawn uniformly
+    without replacement inside each room.  The paper does not list its 50
+    cells, so this is our reading (NOTES.md), reproducible from ``seed``.
+    """
+    d = domain or OFFICE
+    if n <= 0:
+        raise ValueError(f"n: the number of tasks must be >= 1, got {n}")
+    cells_per_room = [d.room_cells(r) for r in range(d.n_rooms)]
+    capacity = sum(len(c) for c in cells_per_room)
+    if n > capacity:
+        raise ValueError(f"n: at most {capacity} distinct room cells exist, got {n}")
+    rng = np.random.default_rng(seed)
+    counts = np.minimum(min_per_room, [len(c) for c in cells_per_room])
+    counts = counts if counts.sum() <= n else np.zeros(d.n_rooms, dtype=int)
+    sizes = np.array([len(c) for c in cells_per_room], dtype=float)
+    while counts.sum() < n:
+        room_free = sizes - counts
+        r = rng.choice(d.n_rooms, p=room_free / room_free.sum())
+        counts[r] += 1
+    tasks = []
+    for r, cells in enumerate(cells_per_room):
+        pick = rng.choice(len(cells), size=int(counts[r]), replace=False)
+        for i in sorted(pick):
+            tasks.append(Task(cells[i], domain=d))
+    order = rng.permutation(len(tasks))
+    return [Task(tasks[i].goal, name=f"task{j:02d}", domain=d) for j, i in enumerate(order)]

@@ -1,0 +1,178 @@
+"""Sec. 6: Q-learning from scratch with the paper's four exploration strategies.
+
+The strategies are small typed specs; the episode loop is
+:func:`prlib.kernels.episode`.  Epsilon follows the **paper's convention**:
+epsilon is the probability of the *greedy* action ("1-greedy" is fully
+greedy), and it grows from 0 by 0.0005 per episode.  Boltzmann draws
+P(a) proportional to exp(tau Q(s, a)), tau from 0, +5 per episode.
+"""
+from __future__ import annotations
+
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass
+
+import numba
+import numpy as np
+
+from . import kernels
+from .domain import OFFICE, Domain, Task, as_task
+from .results import LearningResult, check_float, check_int, run_seeds
+
+
+@dataclass(frozen=True)
+class QParams:
+    """Q-learning settings shared by every algorithm (Sec. 6.3)."""
+
+    alpha: float = 0.05
+    """Learning rate of the Q update (Table 1)."""
+    gamma: float = 0.95
+    """Discount factor of Eq. 1 and of the Q update."""
+    episodes: int = 2000
+    """K, episodes per task."""
+    horizon: int = 100
+    """H, the most actions of an episode."""
+
+    def __post_init__(self):
+        check_float("alpha", self.alpha, 0.0, 1.0)
+        check_float("gamma", self.gamma, 0.0, 1.0)
+        check_int("episodes", self.episodes, 1)
+        check_int("horizon", self.horizon, 1)
+
+
+@dataclass(frozen=True)
+class Strategy:
+    """An action-selection rule with its per-episode schedule (Sec. 6).
+
+    In episode k: epsilon = min(eps0 + k * deps, 1) is the probability of the
+    greedy action (``egreedy``), tau = tau0 + k * dtau the Boltzmann
+    temperature (``boltzmann``).  ``random`` and ``greedy`` ignore both.
+    """
+
+    name: str
+    rule: int
+    eps0: float = 0.0
+    deps: float = 0.0
+    tau0: float = 0.0
+    dtau: float = 0.0
+
+    def __post_init__(self):
+        if self.rule not in (kernels.RANDOM, kernels.GREEDY, kernels.EGREEDY, kernels.BOLTZMANN):
+            raise ValueError(f"rule: unknown rule {self.rule!r}; allowed are 0..3 {kernels.RULE_NAMES}")
+        check_float("eps0", self.eps0, 0.0, 1.0)
+        check_float("deps", self.deps, 0.0, 1.0)
+        check_float("tau0", self.tau0, 0.0)
+        check_float("dtau", self.dtau, 0.0)
+
+
+def random_strategy() -> Strategy:
+    """Acting uniformly at random, whatever Q says."""
+    return Strategy("random", kernels.RANDOM)
+
+
+def greedy_strategy() -> Strategy:
+    """Fully greedy ("1-greedy"); ties broken uniformly at random."""
+    return Strategy("1-greedy", kernels.GREEDY)
+
+
+def egreedy_strategy(eps0: float = 0.0, deps: float = 0.0005) -> Strategy:
+    """Greedy with probability epsilon, random otherwise (paper's convention)."""
+    return Strategy("egreedy", kernels.EGREEDY, eps0=eps0, deps=deps)
+
+
+def boltzmann_strategy(tau0: float = 0.0, dtau: float = 5.0) -> Strategy:
+    """Softmax over Q with temperature parameter tau (multiplies Q)."""
+    return Strategy("boltzmann", kernels.BOLTZMANN, tau0=tau0, dtau=dtau)
+
+
+#: The four strategies of Fig. 2, with the paper's schedules.
+STRATEGIES = {
+    "random": random_strategy(),
+    "1-greedy": greedy_strategy(),
+    "egreedy": egreedy_strategy(),
+    "boltzmann": boltzmann_strategy(),
+}
+
+
+def as_strategy(s: Strategy | str) -> Strategy:
+    if isinstance(s, Strategy):
+        return s
+    key = {"greedy": "1-greedy", "epsilon-greedy": "egreedy", "e-greedy": "egreedy"}.get(s, s)
+    if key not in STRATEGIES:
+        raise ValueError(f"strategy: unknown strategy {s!r}; known are {', '.join(STRATEGIES)}")
+    return STRATEGIES[key]
+
+
+@contextmanager
+def threads(n: int | None):
+    """Run the kernels on ``n`` threads inside the block (None: all cores)."""
+    if n is None:
+        yield
+        return
+    n = check_int("threads", n, 1, numba.config.NUMBA_NUM_THREADS)
+    old = numba.get_num_threads()
+    numba.set_num_threads(n)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(old)
+
+
+def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
+          domain: Domain = OFFICE, library: np.ndarray | None = None,
+          past_index: np.ndarray | None = None, psi: float = 0.0, nu: float = 1.0,
+          eps_from_psi: bool = False, Q0: np.ndarray | None = None,
+          n_threads: int | None = None) -> LearningResult:
+    """Run ``len(seeds)`` learning runs; run r learns goal state ``goals[r]``.
+
+    The one entry to :func:`prlib.kernels.learn_runs`: Q-learning with
+    ``strategy``, biased with pi-reuse by ``library[past_index[r]]`` where
+    ``past_index[r] >= 0`` (Table 1).  ``Q0`` (runs x S x A) warm-starts Q.
+    """
+    goals = np.ascontiguousarray(goals, dtype=np.int64)
+    seeds = np.ascontiguousarray(seeds, dtype=np.uint64)
+    runs = seeds.shape[0]
+    if goals.shape != (runs,):
+        raise ValueError(f"goals: expected one goal per run ({runs}), got shape {goals.shape}")
+    S, A = domain.n_states, domain.n_actions
+    if library is None or len(library) == 0:
+        library = np.zeros((1, S), dtype=np.int8)
+        past_index = np.full(runs, -1, dtype=np.int64)
+    library = np.ascontiguousarray(library, dtype=np.int8)
+    if library.ndim != 2 or library.shape[1] != S:
+        raise ValueError(f"library: expected policies of {S} states (n x {S}), got shape {library.shape}")
+    if library.min() < 0 or library.max() >= A:
+        raise ValueError(f"library: actions must be in [0, {A - 1}]")
+    past_index = np.ascontiguousarray(
+        np.full(runs, -1) if past_index is None else past_index, dtype=np.int64)
+    if past_index.shape != (runs,) or past_index.max(initial=-1) >= len(library):
+        raise ValueError(f"past_index: expected {runs} indices in [-1, {len(library) - 1}]")
+    Q = np.zeros((runs, S, A)) if Q0 is None else np.array(Q0, dtype=np.float64, copy=True)
+    if Q.shape != (runs, S, A):
+        raise ValueError(f"Q0: expected shape {(runs, S, A)}, got {Q.shape}")
+    gains = np.zeros((runs, q.episodes))
+    steps = np.zeros((runs, q.episodes), dtype=np.int32)
+    with threads(n_threads):
+        kernels.learn_runs(seeds, goals, domain.wall, domain.free_states, strategy.rule,
+                           strategy.eps0, strategy.deps, strategy.tau0, strategy.dtau,
+                           q.episodes, q.horizon, q.alpha, q.gamma, library, past_index,
+                           psi, nu, eps_from_psi, Q, gains, steps)
+    return LearningResult(gains, steps, Q)
+
+
+def q_learning(task: Task | str, strategy: Strategy | str = "egreedy", runs: int = 10,
+               seed: int = 0, episodes: int = 2000, horizon: int = 100,
+               alpha: float = 0.05, gamma: float = 0.95, domain: Domain | None = None,
+               n_threads: int | None = None) -> LearningResult:
+    """Q-learning from scratch on one task (Sec. 6, Fig. 2), ``runs`` times.
+
+    Q starts at 0; each run has its own random stream derived from ``seed``.
+    """
+    t = as_task(task, domain)
+    s = as_strategy(strategy)
+    q = QParams(alpha=alpha, gamma=gamma, episodes=episodes, horizon=horizon)
+    runs = check_int("runs", runs, 1)
+    res = learn(np.full(runs, t.state), run_seeds(seed, runs), s, q, domain=t.domain,
+                n_threads=n_threads)
+    res.params = {"algorithm": "q_learning", "task": list(t.goal), "strategy": asdict(s),
+                  "runs": runs, "seed": seed, **asdict(q)}
+    return res

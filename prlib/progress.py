@@ -1,0 +1,23 @@
+"""Progress bars for long work: tqdm, silent under CI and when not on a terminal
+or notebook (papermill's log mode), or when ``PRLIB_PROGRESS=0``."""
+from __future__ import annotations
+
+import os
+import sys
+
+
+def enabled() -> bool:
+    if os.environ.get("PRLIB_PROGRESS") is not None:
+        return os.environ["PRLIB_PROGRESS"] not in ("0", "", "false")
+    if os.environ.get("CI", "").lower() in ("1", "true"):
+        return False
+    if "ipykernel" in sys.modules:
+        return "PAPERMILL_EXECUTION" not in os.environ
+    return sys.stderr.isatty()
+
+
+def progress(iterable=None, desc: str = "", total: int | None = None, **kw):
+    """``tqdm(iterable)`` when progress is enabled, else the iterable itself."""
+    from tqdm.auto import tqdm
+
+    return tqdm(iterable, desc=desc, total=total, disable=not enabled(), leave=False, **kw)

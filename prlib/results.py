@@ -1,0 +1,253 @@
+"""Result containers, seeds, and safe ``.npz``/JSON files.
+
+Every array result is a plain ``numpy`` array (runs x episodes ...).  Files
+are written atomically (temporary file, then rename) and read with
+``allow_pickle=False``; each file records the package version and the
+parameters that produced it, and :func:`load_npz` refuses a file whose
+version or parameters differ from the ones asked for.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+
+FORMAT = "prlib-npz-1"
+
+
+# ---------------------------------------------------------------- seeds
+def run_seeds(root: int, runs: int, *key: int) -> np.ndarray:
+    """One 64-bit seed per run, derived from ``root`` (and an optional key
+    such as (execution, task)) with ``numpy.random.SeedSequence``."""
+    root = check_int("seed", root, 0)
+    runs = check_int("runs", runs, 1)
+    ss = np.random.SeedSequence(entropy=root, spawn_key=tuple(int(k) for k in key))
+    return np.array([c.generate_state(1, np.uint64)[0] for c in ss.spawn(runs)],
+                    dtype=np.uint64)
+
+
+# ---------------------------------------------------------------- validation
+def check_int(name: str, value, low: int, high: int | None = None) -> int:
+    """``value`` as an int in [low, high], or a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        if isinstance(value, (float, np.floating)) and float(value).is_integer():
+            value = int(value)
+        else:
+            raise ValueError(f"{name}: expected an integer, got {value!r}")
+    value = int(value)
+    if value < low or (high is not None and value > high):
+        rng = f"[{low}, {high}]" if high is not None else f">= {low}"
+        raise ValueError(f"{name}: must be an integer {rng}, got {value}")
+    return value
+
+
+def check_float(name: str, value, low: float | None = None, high: float | None = None,
+                low_open: bool = False, high_open: bool = False) -> float:
+    """``value`` as a finite float in the interval, or a ValueError naming ``name``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+    bad = not np.isfinite(v)
+    if low is not None:
+        bad |= v <= low if low_open else v < low
+    if high is not None:
+        bad |= v >= high if high_open else v > high
+    if bad:
+        lo = "-inf" if low is None else f"{low}"
+        hi = "inf" if high is None else f"{high}"
+        interval = f"{'(' if low_open or low is None else '['}{lo}, {hi}{')' if high_open or high is None else ']'}"
+        raise ValueError(f"{name}: must be in {interval}, got {value!r}")
+    return v
+
+
+# ---------------------------------------------------------------- results
+@dataclass
+class LearningResult:
+    """Per-episode results of many learning runs.
+
+    ``gains[r, k]`` is the discounted gain of episode k of run r (Eq. 1's
+    inner sum, first action at h = 0), ``steps[r, k]`` its length and
+    ``Q[r]`` the final action-value table (states x actions).
+    """
+
+    gains: np.ndarray
+    steps: np.ndarray
+    Q: np.ndarray
+    params: dict = field(default_factory=dict)
+    extra: dict = field(default_factory=dict)  # algorithm-specific arrays
+
+    @property
+    def runs(self) -> int:
+        return self.gains.shape[0]
+
+    @property
+    def episodes(self) -> int:
+        return self.gains.shape[1]
+
+    @property
+    def W(self) -> np.ndarray:
+        """The gain of each run, W = (1/K) sum_k gains (Eq. 1)."""
+        return self.gains.mean(axis=1)
+
+    def curve(self, window: int = 1) -> tuple[np.ndarray, np.ndarray]:
+        """Mean and std over runs of the per-episode gain, smoothed by a
+        trailing moving average of ``window`` episodes."""
+        return mean_std(smooth(self.gains, window))
+
+    def policies(self) -> np.ndarray:
+        """The greedy policy of each run's Q (runs x states, int8)."""
+        return greedy_policy(self.Q)
+
+    def arrays(self) -> dict:
+        return {"gains": self.gains, "steps": self.steps, "Q": self.Q, **self.extra}
+
+    @classmethod
+    def from_arrays(cls, arrays: dict, params: dict) -> "LearningResult":
+        a = dict(arrays)
+        return cls(a.pop("gains"), a.pop("steps"), a.pop("Q"), params=params, extra=a)
+
+
+def greedy_policy(Q: np.ndarray) -> np.ndarray:
+    """arg max_a Q(s, a) over the last axis (first action on ties), as int8."""
+    return np.argmax(Q, axis=-1).astype(np.int8)
+
+
+def smooth(x: np.ndarray, window: int) -> np.ndarray:
+    """Trailing moving average along the last axis (shorter at the start)."""
+    window = check_int("window", window, 1)
+    if window == 1:
+        return np.asarray(x, dtype=float)
+    c = np.cumsum(np.asarray(x, dtype=float), axis=-1)
+    out = c.copy()
+    out[..., window:] = c[..., window:] - c[..., :-window]
+    n = np.minimum(np.arange(1, x.shape[-1] + 1), window)
+    return out / n
+
+
+def mean_std(x: np.ndarray, axis: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and (population) standard deviation over ``axis``."""
+    return x.mean(axis=axis), x.std(axis=axis)
+
+
+def mean_ci(x: np.ndarray, axis: int = 0, level: float = 0.95):
+    """Mean and the half-width of a normal confidence interval of the mean."""
+    from statistics import NormalDist
+
+    z = NormalDist().inv_cdf(0.5 + level / 2)
+    n = x.shape[axis]
+    return x.mean(axis=axis), z * x.std(axis=axis, ddof=1) / np.sqrt(n)
+
+
+# ---------------------------------------------------------------- files
+def params_key(params: dict) -> str:
+    """A short hash of the parameters and the package version."""
+    blob = json.dumps({"version": __version__, "params": params}, sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def _atomic_write(path: Path, write) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def save_npz(path: str | Path, arrays: dict, params: dict) -> Path:
+    """Write arrays and their parameters to ``path`` atomically."""
+    path = Path(path)
+    meta = json.dumps({"format": FORMAT, "version": __version__, "params": params},
+                      sort_keys=True, default=str)
+    payload = {k: np.asarray(v) for k, v in arrays.items()}
+    if "__meta__" in payload:
+        raise ValueError("arrays: the name '__meta__' is reserved")
+    payload["__meta__"] = np.array(meta)
+    _atomic_write(path, lambda f: np.savez(f, **payload))
+    return path
+
+
+class ResultFileError(ValueError):
+    """A result file that cannot be used: corrupt, foreign, or from other parameters."""
+
+
+def load_npz(path: str | Path, params: dict | None = None) -> tuple[dict, dict]:
+    """Read a file written by :func:`save_npz`; returns (arrays, params).
+
+    Raises :class:`ResultFileError` if the file is unreadable, was written by
+    another prlib version, or (when ``params`` is given) by other parameters.
+    """
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        meta = json.loads(str(arrays.pop("__meta__")))
+    except FileNotFoundError:
+        raise
+    except Exception as exc:  # zipfile, json, KeyError ...
+        raise ResultFileError(f"{path}: not a readable prlib result file ({exc})") from exc
+    if meta.get("format") != FORMAT or meta.get("version") != __version__:
+        raise ResultFileError(
+            f"{path}: written by prlib {meta.get('version')!r} (format {meta.get('format')!r}); "
+            f"this is prlib {__version__!r} ({FORMAT}); recompute it"
+        )
+    stored = meta.get("params", {})
+    if params is not None:
+        want = json.loads(json.dumps(params, sort_keys=True, default=str))
+        if stored != want:
+            diff = sorted(k for k in set(stored) | set(want) if stored.get(k) != want.get(k))
+            raise ResultFileError(f"{path}: computed with other parameters (differ in: {', '.join(diff)})")
+    return arrays, stored
+
+
+def save_json(path: str | Path, obj) -> Path:
+    path = Path(path)
+    text = json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n"
+    _atomic_write(path, lambda f: f.write(text.encode()))
+    return path
+
+
+def _json_default(o):
+    if isinstance(o, np.generic):
+        return o.item()
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+def cached(name: str, params: dict, compute, refresh: bool = False) -> dict:
+    """The arrays of experiment ``name`` at ``params``, computed at most once.
+
+    Looks for ``<cache>/<name>-<key>.npz`` where the key hashes ``params`` and
+    the package version.  A file from other parameters or another version is
+    never reused; a corrupt or truncated one is reported (a warning) and
+    recomputed.  ``compute()`` returns a dict of arrays; it is saved
+    atomically, so an interrupted run leaves either the whole file or none.
+    """
+    import warnings
+
+    from .paths import cache_dir
+
+    path = cache_dir() / f"{name}-{params_key(params)}.npz"
+    if path.exists() and not refresh:
+        try:
+            return load_npz(path, params)[0]
+        except ResultFileError as exc:
+            warnings.warn(f"cache: {exc}; recomputing", stacklevel=2)
+    arrays = compute()
+    save_npz(path, arrays, params)
+    return {k: np.asarray(v) for k, v in arrays.items()}
