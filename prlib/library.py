@@ -1,12 +1,13 @@
 """Sec. 5.1: the Policy Library (Definition 3) and PLPR (Table 3)."""
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from .domain import OFFICE, Domain
-from .results import ResultFileError, load_npz, save_npz
+from .results import ResultFileError, check_float, check_int, load_npz, save_npz
 
 
 class PolicyLibrary:
@@ -56,3 +57,216 @@ class PolicyLibrary:
             raise ResultFileError(
                 f"{path}: a library of a {tuple(arrays['shape'])} domain; this domain is {domain.shape}")
         return cls(domain, arrays["policies"], arrays["goals"])
+
+
+# ----------------------------------------------------------------- PLPR
+def plpr_update(W_max, W_omega, delta):
+    """Eq. 6: add Pi_Omega to the library iff W_max < delta * W_Omega.
+
+    ``W_max`` is the largest reuse gain among the *library* policies (never
+    the new policy's own W); arrays broadcast.
+    """
+    delta = np.asarray(delta, dtype=float)
+    if np.any((delta < 0) | (delta > 1)) or not np.all(np.isfinite(delta)):
+        raise ValueError(f"delta: must be in [0, 1], got {delta.tolist()}")
+    return np.asarray(W_max) < delta * np.asarray(W_omega)
+
+
+@dataclass(frozen=True)
+class PLPRParams:
+    """Settings of PLPR (Table 3) and of the PRQ-Learning it runs (Sec. 6.3)."""
+
+    episodes: int = 2000
+    """K, episodes per task."""
+    horizon: int = 100
+    """H, the most actions per episode."""
+    alpha: float = 0.05
+    gamma: float = 0.95
+    psi: float = 1.0
+    """pi-reuse psi (Sec. 6.1)."""
+    nu: float = 0.95
+    """pi-reuse decay; Sec. 6.3 prints 0.05, Sec. 6.1 0.95 (NOTES.md): 0.95 by default."""
+    tau0: float = 0.0
+    """Initial PRQ softmax temperature (Eq. 4)."""
+    dtau: float = 0.05
+    """PRQ temperature increment per episode."""
+    first: str = "egreedy"
+    """Strategy for a task met with an empty library (Sec. 5.1: anything but pi-reuse)."""
+
+    def __post_init__(self):
+        from .exploration import QParams, as_strategy
+        from .reuse import check_reuse_params
+
+        QParams(self.alpha, self.gamma, self.episodes, self.horizon)
+        check_reuse_params(self.psi, self.nu)
+        check_float("tau0", self.tau0, 0.0)
+        check_float("dtau", self.dtau, 0.0)
+        as_strategy(self.first)
+
+    @property
+    def q(self):
+        from .exploration import QParams
+
+        return QParams(self.alpha, self.gamma, self.episodes, self.horizon)
+
+
+def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, p: PLPRParams,
+              domain: Domain = OFFICE, n_threads: int | None = None) -> dict:
+    """One PLPR step (Table 3) for several independent sequences at once.
+
+    Sequence i learns goal cell ``goals[i]`` reusing ``libraries[i]`` with
+    PRQ-Learning (or, with an empty library, from scratch with ``p.first``),
+    and adds the learned policy to ``libraries[i]`` (in place) by Eq. 6 with
+    ``deltas[i]``.  Returns per-sequence arrays: ``gain`` (the task's average
+    gain, Eq. 1), ``W_max``, ``W_omega`` (Table 2's W_0), ``added``, ``policy``.
+    """
+    from .exploration import as_strategy, learn
+    from .reuse import prq
+
+    n = len(libraries)
+    goals = np.asarray(goals, dtype=np.int64).reshape(n, 2)
+    deltas = np.asarray(deltas, dtype=float).reshape(n)
+    plpr_update(0.0, 0.0, deltas)  # validates delta
+    seeds = np.asarray(seeds, dtype=np.uint64).reshape(n)
+    states = goals[:, 1] * domain.width + goals[:, 0]
+    sizes = np.array([len(lib) for lib in libraries])
+    S = domain.n_states
+    out = {"gain": np.zeros(n), "W_max": np.full(n, np.nan), "W_omega": np.zeros(n),
+           "added": np.zeros(n, bool), "policy": np.zeros((n, S), np.int8)}
+    empty, reuse = np.nonzero(sizes == 0)[0], np.nonzero(sizes > 0)[0]
+    if len(empty):
+        r = learn(states[empty], seeds[empty], as_strategy(p.first), p.q, domain=domain,
+                  n_threads=n_threads)
+        out["gain"][empty] = r.W
+        out["W_omega"][empty] = r.W
+        out["policy"][empty] = r.policies()
+        out["added"][empty] = True  # no policy to compare with: always stored
+    if len(reuse):
+        m = sizes[reuse].max()
+        libs = np.zeros((len(reuse), m, S), np.int8)
+        for j, i in enumerate(reuse):
+            libs[j, :sizes[i]] = libraries[i].policies
+        r = prq(states[reuse], seeds[reuse], libs, sizes[reuse], p.q, tau0=p.tau0,
+                dtau=p.dtau, psi=p.psi, nu=p.nu, domain=domain, n_threads=n_threads)
+        W = r.extra["W_final"]
+        W_max = np.array([W[j, 1:1 + sizes[i]].max() for j, i in enumerate(reuse)])
+        out["gain"][reuse] = r.W
+        out["W_omega"][reuse] = W[:, 0]
+        out["W_max"][reuse] = W_max
+        out["policy"][reuse] = r.policies()
+        out["added"][reuse] = plpr_update(W_max, W[:, 0], deltas[reuse])
+    for i in np.nonzero(out["added"])[0]:
+        libraries[i].add(out["policy"][i], goals[i])
+    return out
+
+
+def plpr(library: PolicyLibrary, task, delta: float, seed: int = 0,
+         params: PLPRParams | None = None, n_threads: int | None = None) -> dict:
+    """PLPR (Table 3) on one task: PRQ-Learning reusing ``library``, then Eq. 6.
+
+    ``library`` is updated in place and returned under ``"library"``, with
+    the task's average gain, W_max, W_Omega and whether Pi_Omega was added.
+    """
+    from .domain import as_task
+    from .results import run_seeds
+
+    t = as_task(task, library.domain)
+    out = plpr_step([library], [t.goal], [check_float("delta", delta, 0.0, 1.0)],
+                    run_seeds(seed, 1), params or PLPRParams(), domain=library.domain,
+                    n_threads=n_threads)
+    res = {k: v[0] for k, v in out.items()}
+    res["library"] = library
+    return res
+
+
+def task_orders(n_tasks: int, executions: int, seed: int) -> np.ndarray:
+    """The random task order of each execution (executions x n_tasks), shared by every delta."""
+    return np.stack([np.random.default_rng([seed, 7, e]).permutation(n_tasks)
+                     for e in range(executions)])
+
+
+def _sequence_seed(seed: int, execution: int, delta: float, position: int) -> np.uint64:
+    """The seed of one task of one sequence: the same whichever other deltas run."""
+    key = (1, int(execution), int(round(delta * 10000)), int(position))
+    return np.random.SeedSequence(seed, spawn_key=key).generate_state(1, np.uint64)[0]
+
+
+def run_plpr(tasks, deltas=(0.0, 0.25, 0.5, 0.75, 1.0), executions: int = 10,
+             seed: int = 2013, params: PLPRParams | None = None,
+             n_threads: int | None = None, progress: bool = True) -> dict:
+    """The experiment of Sec. 6.3: each execution performs ``tasks`` in its own
+    random order with PLPR, once per delta, starting from an empty library.
+
+    Returns arrays indexed [delta, execution, position in the order]:
+    ``order`` (task index, executions x n_tasks), ``gain``, ``W_max``,
+    ``W_omega``, ``added``, ``lib_size`` (after the task) and ``policy``
+    (the learned policy of every task, ... x S).
+    """
+    from .domain import as_task
+    from .progress import progress as bar
+
+    p = params or PLPRParams()
+    tasks = [as_task(t) for t in tasks]
+    deltas = [check_float("delta", d, 0.0, 1.0) for d in deltas]
+    executions = check_int("executions", executions, 1)
+    nd, ne, nt = len(deltas), executions, len(tasks)
+    if nt == 0 or nd == 0:
+        raise ValueError("tasks, deltas: need at least one task and one delta")
+    domain = tasks[0].domain
+    order = task_orders(nt, ne, seed)
+    seq = [(d, e) for d in range(nd) for e in range(ne)]
+    libraries = [PolicyLibrary(domain) for _ in seq]
+    out = {k: np.zeros((nd, ne, nt), dt) for k, dt in
+           (("gain", float), ("W_max", float), ("W_omega", float), ("added", bool),
+            ("lib_size", np.int64))}
+    out["policy"] = np.zeros((nd, ne, nt, domain.n_states), np.int8)
+    steps = range(nt)
+    for t in (bar(steps, desc="PLPR tasks", total=nt) if progress else steps):
+        goals = [tasks[order[e, t]].goal for d, e in seq]
+        seeds = [_sequence_seed(seed, e, deltas[d], t) for d, e in seq]
+        res = plpr_step(libraries, goals, [deltas[d] for d, _ in seq], seeds, p,
+                        domain=domain, n_threads=n_threads)
+        for i, (d, e) in enumerate(seq):
+            for k in ("gain", "W_max", "W_omega", "added", "policy"):
+                out[k][d, e, t] = res[k][i]
+            out["lib_size"][d, e, t] = len(libraries[i])
+    out["order"] = order
+    out["deltas"] = np.array(deltas)
+    return out
+
+
+def library_of(result: dict, d: int, e: int, tasks) -> PolicyLibrary:
+    """The final library of execution ``e`` at delta index ``d`` of :func:`run_plpr`."""
+    from .domain import as_task
+
+    tasks = [as_task(t) for t in tasks]
+    keep = np.nonzero(result["added"][d, e])[0]
+    goals = [tasks[result["order"][e, t]].goal for t in keep]
+    return PolicyLibrary(tasks[0].domain, result["policy"][d, e, keep], goals)
+
+
+def run_scratch(tasks, strategies=("random", "1-greedy", "egreedy", "boltzmann"),
+                executions: int = 10, seed: int = 2013, params: PLPRParams | None = None,
+                n_threads: int | None = None) -> dict:
+    """Fig. 9(b): the same task sequences learned from scratch by each strategy.
+
+    Returns ``gain`` [strategy, execution, position] in the orders of
+    :func:`run_plpr` with the same seed.
+    """
+    from .domain import as_task
+    from .exploration import as_strategy, learn
+
+    p = params or PLPRParams()
+    tasks = [as_task(t) for t in tasks]
+    executions = check_int("executions", executions, 1)
+    nt = len(tasks)
+    order = task_orders(nt, executions, seed)
+    states = np.array([tasks[i].state for i in order.ravel()])
+    gain = np.zeros((len(strategies), executions, nt))
+    for si, s in enumerate(strategies):
+        seeds = np.array([_sequence_seed(seed, e, 2.0 + si, t)
+                          for e in range(executions) for t in range(nt)], dtype=np.uint64)
+        r = learn(states, seeds, as_strategy(s), p.q, domain=tasks[0].domain,
+                  n_threads=n_threads)
+        gain[si] = r.W.reshape(executions, nt)
+    return {"gain": gain, "order": order, "strategies": np.array(list(strategies))}
