@@ -1,0 +1,125 @@
+"""Result files, seeds, validation helpers and the experiment cache."""
+import json
+import warnings
+
+import numpy as np
+import pytest
+
+from prlib import __version__, claims, results
+from prlib.results import ResultFileError
+
+
+def test_run_seeds_reproducible_and_distinct():
+    a = results.run_seeds(7, 5)
+    assert a.dtype == np.uint64 and a.shape == (5,)
+    assert np.array_equal(a, results.run_seeds(7, 5))
+    assert len(set(a.tolist())) == 5
+    assert not np.array_equal(a, results.run_seeds(8, 5))
+    # a run's seed does not depend on how many runs are asked for
+    assert np.array_equal(results.run_seeds(7, 3), a[:3])
+    assert not np.array_equal(results.run_seeds(7, 3, 1), a[:3])
+
+
+@pytest.mark.parametrize("value", [-1, 0.5, "3", None, True])
+def test_check_int_names_parameter(value):
+    with pytest.raises(ValueError, match="episodes"):
+        results.check_int("episodes", value, 1)
+
+
+@pytest.mark.parametrize("value", [-0.1, 1.5, float("nan"), "x"])
+def test_check_float_names_parameter_and_range(value):
+    with pytest.raises(ValueError, match=r"delta: must be in \[0.0, 1.0\]|delta: expected a number"):
+        results.check_float("delta", value, 0.0, 1.0)
+
+
+def test_npz_round_trip_bit_identical(tmp_path):
+    arrays = {"a": np.random.default_rng(0).random((3, 4)), "b": np.arange(5, dtype=np.int8)}
+    p = results.save_npz(tmp_path / "r.npz", arrays, {"K": 10})
+    got, params = results.load_npz(p, {"K": 10})
+    assert params == {"K": 10}
+    for k in arrays:
+        assert got[k].dtype == arrays[k].dtype and np.array_equal(got[k], arrays[k])
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_npz_refuses_other_params_and_version(tmp_path):
+    p = results.save_npz(tmp_path / "r.npz", {"a": np.zeros(2)}, {"K": 10})
+    with pytest.raises(ResultFileError, match="other parameters.*K"):
+        results.load_npz(p, {"K": 11})
+    # rewrite the metadata as if another version had written it
+    with np.load(p, allow_pickle=False) as z:
+        meta = json.loads(str(z["__meta__"]))
+    meta["version"] = "0.0.0-other"
+    np.savez(p, a=np.zeros(2), __meta__=np.array(json.dumps(meta)))
+    with pytest.raises(ResultFileError, match="0.0.0-other"):
+        results.load_npz(p)
+
+
+def test_npz_refuses_corrupt_file(tmp_path):
+    p = tmp_path / "r.npz"
+    p.write_bytes(b"not a zip file")
+    with pytest.raises(ResultFileError, match="not a readable"):
+        results.load_npz(p)
+
+
+def test_failed_write_keeps_old_file(tmp_path):
+    p = results.save_npz(tmp_path / "r.npz", {"a": np.ones(3)}, {})
+    with pytest.raises(ValueError):
+        results.save_npz(p, {"__meta__": np.zeros(1)}, {})
+    with pytest.raises(TypeError):
+        results.save_json(tmp_path / "r.npz", {"x": object()})
+    assert np.array_equal(results.load_npz(p)[0]["a"], np.ones(3))
+    assert not list(tmp_path.glob(".*tmp"))
+
+
+def test_cached_computes_once_and_recomputes_corrupt(tmp_path, monkeypatch):
+    monkeypatch.setenv("PRLIB_CACHE", str(tmp_path))
+    calls = []
+
+    def compute():
+        calls.append(1)
+        return {"x": np.arange(4.0)}
+
+    a = results.cached("exp", {"n": 4}, compute)
+    b = results.cached("exp", {"n": 4}, compute)
+    assert len(calls) == 1 and np.array_equal(a["x"], b["x"])
+    results.cached("exp", {"n": 5}, compute)  # other parameters: another file
+    assert len(calls) == 2
+    (f,) = [p for p in tmp_path.glob("exp-*.npz") if p.name == f"exp-{results.params_key({'n': 4})}.npz"]
+    f.write_bytes(f.read_bytes()[:20])  # truncate
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        c = results.cached("exp", {"n": 4}, compute)
+    assert len(calls) == 3 and np.array_equal(c["x"], a["x"])
+    assert any("recomputing" in str(x.message) for x in w)
+
+
+def test_params_key_depends_on_version_and_params():
+    assert results.params_key({"a": 1}) == results.params_key({"a": 1})
+    assert results.params_key({"a": 1}) != results.params_key({"a": 2})
+    assert __version__
+
+
+def test_smooth_and_mean_ci():
+    x = np.array([[0.0, 2.0, 4.0, 6.0]])
+    assert np.allclose(results.smooth(x, 2), [[0.0, 1.0, 3.0, 5.0]])
+    m, h = results.mean_ci(np.array([[0.0], [2.0]]))
+    assert m[0] == 1.0 and h[0] > 0
+
+
+def test_claim_record_validation():
+    r = claims.claim("C1", {"mean": np.float64(0.0123456)}, "reproduced", "fine")
+    assert r["measured"]["mean"] == 0.0123 and r["figure"] == "Fig. 2"
+    with pytest.raises(ValueError, match="verdict"):
+        claims.claim("C1", {}, "passed", "")
+    with pytest.raises(ValueError, match="claim id"):
+        claims.claim("C99", {}, "reproduced", "")
+
+
+def test_merge_orders_by_id(tmp_path, monkeypatch):
+    monkeypatch.setenv("PRLIB_OUTPUT", str(tmp_path))
+    claims.write_section("b", [claims.claim("C10", {}, "reproduced", "x")])
+    claims.write_section("a", [claims.claim("C2", {}, "not reproduced", "y")])
+    merged = claims.merge()
+    assert [r["id"] for r in merged] == ["C2", "C10"]
+    assert json.loads((tmp_path / "claims.json").read_text()) == merged
