@@ -1,0 +1,72 @@
+"""`make reproduce` killed mid-way resumes: finished experiments are not
+recomputed, unfinished ones are, and the results equal an uninterrupted run."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from prlib.paths import ROOT
+from prlib.reproduce import notebooks
+
+pytestmark = pytest.mark.skipif(len(notebooks()) < 2, reason="needs at least two notebooks")
+
+
+def _cmd(out):
+    return [sys.executable, "-m", "prlib.reproduce", "--params", str(ROOT / "params" / "smoke.yaml"),
+            "--output", str(out)]
+
+
+def _env(cache):
+    return dict(os.environ, PRLIB_CACHE=str(cache), CI="true", PRLIB_PROGRESS="0")
+
+
+def _arrays(cache):
+    out = {}
+    for f in sorted(cache.glob("*.npz")):
+        with np.load(f, allow_pickle=False) as z:
+            out[f.name] = {k: z[k] for k in z.files if k != "__meta__"}
+    return out
+
+
+def test_killed_reproduce_resumes(tmp_path):
+    cache, run = tmp_path / "cache", tmp_path / "run"
+    first = notebooks()[0].stem[:2]
+    marker = run / "figures" / "claims" / f"{first}.json"
+    p = subprocess.Popen(_cmd(run), env=_env(cache), cwd=ROOT, stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL, start_new_session=True)
+    try:
+        deadline = time.time() + 300
+        while not marker.exists() and p.poll() is None and time.time() < deadline:
+            time.sleep(0.05)
+        assert p.poll() is None, "reproduce finished (or failed) before it could be interrupted"
+        assert marker.exists(), "the first notebook did not finish within 300 s"
+    finally:
+        os.killpg(p.pid, signal.SIGKILL)  # the kernel too
+        p.wait()
+    done = {f.name: f.stat().st_mtime_ns for f in cache.glob("*.npz")}
+    assert done, "the first notebook cached nothing"
+
+    subprocess.run(_cmd(run), env=_env(cache), cwd=ROOT, check=True, capture_output=True)
+    after = {f.name: f.stat().st_mtime_ns for f in cache.glob("*.npz")}
+    assert all(after[name] == t for name, t in done.items()), "a finished experiment was recomputed"
+    assert len(after) > len(done), "the unfinished experiments were not computed"
+
+    ref_cache, ref = tmp_path / "ref-cache", tmp_path / "ref"
+    subprocess.run(_cmd(ref), env=_env(ref_cache), cwd=ROOT, check=True, capture_output=True)
+    a, b = _arrays(cache), _arrays(ref_cache)
+    assert a.keys() == b.keys()
+    for name in a:
+        for k in a[name]:
+            assert np.array_equal(a[name][k], b[name][k]), (name, k)
+    claims_a = json.loads((run / "figures" / "claims.json").read_text())
+    claims_b = json.loads((ref / "figures" / "claims.json").read_text())
+    assert claims_a == claims_b and claims_a
+    figs = sorted(f.name for f in (ref / "figures").glob("*.png"))
+    assert figs == sorted(f.name for f in (run / "figures").glob("*.png"))
+    for f in figs:
+        assert (run / "figures" / f).read_bytes() == (ref / "figures" / f).read_bytes(), f
