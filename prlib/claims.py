@@ -119,6 +119,119 @@ def show(records: list[dict]) -> None:
 
 # --- Sec. 6, Fig. 2 (notebook 01) ---------------------------------------------
 
+#: Fraction of the K episodes that makes "the start" and "the end of the learning"
+#: of Fig. 2: the first and last 200 of K = 2000.
+FIG2_END_FRACTION = 0.1
+
+
+def _as_gains(r) -> np.ndarray:
+    """A LearningResult or a runs x episodes array, as an array."""
+    return np.asarray(getattr(r, "gains", r), dtype=float)
+
+
+def _run_means(gains: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Per-run mean gain over episodes [start, stop)."""
+    return gains[:, start:stop].mean(axis=1)
+
+
+def welch_diff(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
+    """mean(a) - mean(b) and its Welch standard error sqrt(s_a²/n_a + s_b²/n_b), ddof = 1
+    (one value per run in each of a, b)."""
+    se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
+    return float(a.mean() - b.mean()), float(se)
+
+
+def check_fig2(results_by_strategy: dict) -> list[dict]:
+    """Verdicts of C1-C4 (Fig. 2, Sec. 6) from the four strategies' gains.
+
+    ``results_by_strategy`` maps "random", "1-greedy", "egreedy", "boltzmann"
+    to a LearningResult or a runs x K array of gains.  "Start" and "end" are
+    the first and last K / 10 episodes (:data:`FIG2_END_FRACTION`; 200 of
+    K = 2000); each run contributes its window mean; "significantly above"
+    means a difference of means larger than 2 Welch standard errors over the
+    runs (:func:`welch_diff`; 2 lies between the one-sided, 1.7-1.8, and the
+    two-sided, 2.1-2.3, 5 % Welch t critical values for 10 runs each).  Rules, fixed from the
+    paper's words before any result was seen:
+
+    * C1 "almost 0": random's mean gain over the whole run and over the end
+      are both < 0.03.
+    * C2 "slow increment, achieving values of almost 0.1": 1-greedy's end
+      mean is in [0.07, 0.12] and significantly above its start mean.
+    * C3 "does not offer significant improvements": Boltzmann is not
+      significantly above 1-greedy, neither at the end nor over the whole run.
+    * C4 "the highest average gain at the end of the learning": ε-greedy has
+      the highest end mean and is significantly above each other strategy;
+      highest but within 2 standard errors of the runner-up is "reproduced
+      under another reading" (the point estimate only); otherwise not reproduced.
+    """
+    g = {k: _as_gains(v) for k, v in results_by_strategy.items()}
+    missing = {"random", "1-greedy", "egreedy", "boltzmann"} - set(g)
+    if missing:
+        raise ValueError(f"results_by_strategy: missing {', '.join(sorted(missing))}")
+    K = {v.shape[1] for v in g.values()}
+    if len(K) != 1 or min(v.shape[0] for v in g.values()) < 2:
+        raise ValueError("results_by_strategy: every strategy needs the same episodes and >= 2 runs")
+    n = max(1, int(round(FIG2_END_FRACTION * K.pop())))
+    end = {k: window_stats(v, v.shape[1] - n, v.shape[1]) for k, v in g.items()}
+    whole = {k: window_stats(v, 0, v.shape[1]) for k, v in g.items()}
+    records = []
+
+    # C1
+    ok = whole["random"]["mean"] < 0.03 and end["random"]["mean"] < 0.03
+    records.append(claim(
+        "C1", {"whole_run": whole["random"], "end": end["random"], "threshold": 0.03},
+        "reproduced" if ok else "not reproduced",
+        f"random: mean gain {whole['random']['mean']:.3f} over all episodes, "
+        f"{end['random']['mean']:.3f} at the end ({'<' if ok else 'not <'} 0.03)."))
+
+    # C2
+    gr = g["1-greedy"]
+    start_g = window_stats(gr, 0, n)
+    d, se = welch_diff(_run_means(gr, gr.shape[1] - n, gr.shape[1]), _run_means(gr, 0, n))
+    in_band = 0.07 <= end["1-greedy"]["mean"] <= 0.12
+    rising = d > 2 * se
+    records.append(claim(
+        "C2", {"start": start_g, "end": end["1-greedy"], "band": [0.07, 0.12],
+               "rise": d, "rise_se": se},
+        "reproduced" if in_band and rising else "not reproduced",
+        f"1-greedy rises from {start_g['mean']:.3f} to {end['1-greedy']['mean']:.3f} "
+        f"± {end['1-greedy']['std']:.3f} (rise {d:.3f}, SE {se:.3f}); "
+        f"{'inside' if in_band else 'outside'} [0.07, 0.12]."))
+
+    # C3
+    gb = g["boltzmann"]
+    d_end, se_end = welch_diff(_run_means(gb, gb.shape[1] - n, gb.shape[1]),
+                             _run_means(gr, gr.shape[1] - n, gr.shape[1]))
+    d_all, se_all = welch_diff(gb.mean(axis=1), gr.mean(axis=1))
+    better = d_end > 2 * se_end or d_all > 2 * se_all
+    records.append(claim(
+        "C3", {"end": {"boltzmann": end["boltzmann"], "1-greedy": end["1-greedy"],
+                       "diff": d_end, "diff_se": se_end},
+               "whole_run": {"boltzmann": whole["boltzmann"], "1-greedy": whole["1-greedy"],
+                             "diff": d_all, "diff_se": se_all}},
+        "not reproduced" if better else "reproduced",
+        f"Boltzmann − 1-greedy: {d_end:+.3f} (SE {se_end:.3f}) at the end, "
+        f"{d_all:+.3f} (SE {se_all:.3f}) over the whole run; "
+        f"{'a significant improvement' if better else 'no significant improvement'}."))
+
+    # C4
+    ends = {k: _run_means(v, v.shape[1] - n, v.shape[1]) for k, v in g.items()}
+    others = [k for k in ends if k != "egreedy"]
+    margins = {k: welch_diff(ends["egreedy"], ends[k]) for k in others}
+    highest = all(d > 0 for d, _ in margins.values())
+    significant = all(d > 2 * se for d, se in margins.values())
+    verdict = ("reproduced" if highest and significant else
+               "reproduced under another reading" if highest else "not reproduced")
+    runner = max(others, key=lambda k: ends[k].mean())
+    records.append(claim(
+        "C4", {"end": end, "margin_over": {k: {"diff": d, "se": se} for k, (d, se) in margins.items()}},
+        verdict,
+        f"end means: ε-greedy {end['egreedy']['mean']:.3f}, best other {runner} "
+        f"{end[runner]['mean']:.3f} (difference {margins[runner][0]:+.3f}, SE {margins[runner][1]:.3f})"
+        + ("." if significant or not highest else "; highest, but not by 2 SE.")))
+    return records
+
+
 # --- Sec. 6.1-6.2, Figs. 3-5 (notebooks 02, 03) --------------------------------
 
 # --- Sec. 6.3, Figs. 7-9 (notebook 04) -----------------------------------------

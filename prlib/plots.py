@@ -145,7 +145,8 @@ def fig2_exploration_baselines(results_by_strategy: dict, window: int = 20,
     ax.set_ylabel("gain per episode")
     ax.set_xlim(0, x[-1])
     ax.set_ylim(bottom=0)
-    ax.set_title(f"Learning from scratch on Ω: mean ± 1 std over {runs} runs "
+    spread = "± 1 std" if BAND["kind"] == "std" else "with 95% CI"
+    ax.set_title(f"Learning from scratch on Ω: mean {spread} over {runs} runs "
                  f"(moving average of {window} episodes)", fontsize=10)
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
