@@ -371,6 +371,30 @@ def test_malformed_map_and_goal_in_a_wall():
         q_learning((1, 0), domain=d, runs=1, episodes=1)
 
 
+@pytest.mark.xfail(strict=True, reason="BUG: kernels.start_state loops for ever when the goal is "
+                   "the only free cell; nothing validates that a start cell exists")
+def test_goal_as_the_only_free_cell_is_rejected_not_a_hang():
+    """A domain whose only free cell is the goal has no start state (episodes start
+    in a free cell other than the goal): this must be a ValueError, not a kernel
+    that never returns.  Run in a subprocess so the hang cannot block the suite."""
+    import subprocess
+    import sys
+
+    code = ("from prlib.domain import Domain, Task\n"
+            "from prlib.exploration import q_learning\n"
+            "d = Domain.from_text('-r-')\n"
+            "try:\n"
+            "    q_learning(Task((1, 0), domain=d), 'random', runs=1, episodes=1)\n"
+            "except ValueError as e:\n"
+            "    print('ValueError', e)\n")
+    try:
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             timeout=15).stdout
+    except subprocess.TimeoutExpired:
+        pytest.fail("q_learning did not return within 15 s (start_state loops for ever)")
+    assert out.startswith("ValueError")
+
+
 def test_bad_threads():
     with pytest.raises(ValueError, match=r"^threads:"):
         with threads(0):
