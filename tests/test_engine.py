@@ -389,9 +389,9 @@ def test_goal_as_the_only_free_cell_is_rejected_not_a_hang():
             "    print('ValueError', e)\n")
     try:
         out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                             timeout=15).stdout
+                             timeout=10).stdout
     except subprocess.TimeoutExpired:
-        pytest.fail("q_learning did not return within 15 s (start_state loops for ever)")
+        pytest.fail("q_learning did not return within 10 s (start_state loops for ever)")
     assert out.startswith("ValueError")
 
 
