@@ -235,5 +235,201 @@ def check_fig2(results_by_strategy: dict) -> list[dict]:
 # --- Sec. 6.1-6.2, Figs. 3-5 (notebooks 02, 03) --------------------------------
 
 # --- Sec. 6.3, Figs. 7-9 (notebook 04) -----------------------------------------
+#: Tasks that make "the start" and "the end" of a sequence of Fig. 9 (the first / last 10 of 50).
+FIG9_WINDOW = 10
+#: z of "no significant differences" among the four deltas of C12: two-sided 5 % with a
+#: Bonferroni correction for their 6 pairs.
+C12_Z = 2.64
+
+
+def _p4_window(rows: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Per-execution mean gain over tasks [start, stop) of a sequence."""
+    return np.asarray(rows, dtype=float)[:, start:stop].mean(axis=1)
+
+
+def _p4_welch(a, b) -> tuple[float, float]:
+    """mean(a) - mean(b) and its Welch standard error (one value per execution, ddof = 1)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(a.mean() - b.mean()), float(np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b)))
+
+
+def _final_sizes(result: dict, delta: float) -> np.ndarray:
+    """Final library size of each execution at ``delta`` (a run_plpr result)."""
+    d = int(np.nonzero(np.isclose(result["deltas"], delta))[0][0])
+    return np.asarray(result["lib_size"])[d, :, -1].astype(float)
+
+
+def _gain_rows(result: dict, delta: float) -> np.ndarray:
+    """Gain of each execution's tasks in performance order (executions x tasks)."""
+    d = int(np.nonzero(np.isclose(result["deltas"], delta))[0][0])
+    return np.asarray(result["gain"])[d]
+
+
+def _ms(x) -> dict:
+    x = np.asarray(x, dtype=float)
+    return {"mean": float(x.mean()), "std": float(x.std())}
+
+
+def _verdict(passed: dict) -> tuple[str, str | None]:
+    """``passed`` maps reading labels to booleans, the default reading first."""
+    labels = list(passed)
+    if passed[labels[0]]:
+        return "reproduced", labels[0]
+    alt = [k for k in labels[1:] if passed[k]]
+    return ("reproduced under another reading", ", ".join(alt)) if alt else ("not reproduced", None)
+
+
+def check_plpr(readings: dict, scratch: dict, rooms: dict, shown_execution: int = 0) -> list[dict]:
+    """Verdicts of C10-C13 (Sec. 6.3, Figs. 7-9).
+
+    ``readings`` maps a label to a :func:`prlib.library.run_plpr` result; the
+    first is the default reading (W_Omega = Table 2's W_0, nu = 0.95), the
+    others the alternative readings of NOTES.md (W_Omega greedy, nu = 0.05).
+    ``scratch`` is :func:`prlib.library.run_scratch`'s result; ``rooms`` maps
+    the same labels to the delta = 0.25 core-policies per room (executions x
+    rooms, :func:`prlib.library.library_rooms`).  Every rule is applied to each
+    reading: the default passing is "reproduced", only an alternative passing
+    is "reproduced under another reading" (named), none "not reproduced".
+    "Start"/"end" of a sequence: its first/last :data:`FIG9_WINDOW` tasks; each
+    execution contributes one value.  Rules, fixed from the paper's words
+    before the alternative readings were run:
+
+    * C10: (a) delta = 0 ends with 1 policy in every execution ("only 1 policy
+      is stored"); (b) delta = 0.25's mean final size is in [11, 17] ("around
+      14", "very close to" 15 rooms: 14 +- 3); (c) the mean final size rises
+      strictly with delta; (d) delta = 1's mean final size is >= 45 of 50
+      ("almost all the learned policies").
+    * C11: with delta = 0.25 the mean number, over executions, of rooms holding
+      exactly one core-policy is > 7.5 ("most of the" 15 rooms: more than
+      half); the shown execution's counts are reported.
+    * C12: (a) for each delta in {0.25, 0.5, 0.75, 1} the end mean is > 0.2 and
+      above the start mean ("increases up to more than 0.2"); (b) no pair of
+      them differs by more than :data:`C12_Z` Welch standard errors ("no
+      significant differences", Bonferroni over 6 pairs); (c) delta = 0's end
+      mean is in [0.13, 0.19] ("stays low, around 0.16").
+    * C13: (a) each from-scratch strategy's mean gain per task (all 50
+      positions: their order does not matter) is in [0.09, 0.15]
+      ("stabilizes around 0.12 for all the strategies"); (b) PLPR's level (the
+      mean end mean over delta in {0.25 .. 1}) is >= 1.7 times each
+      strategy's ("an increment of almost a 100%"); (c) delta = 0's end mean
+      is above each strategy's mean by > 2 Welch standard errors ("also
+      obtains improved results").  Strategy sets: all four (default), or
+      without random (another reading: the paper's own Fig. 2, claim C1, has
+      random at almost 0, so Fig. 9b's "all the strategies" at 0.12 cannot
+      include it).
+    """
+    labels = list(readings)
+    n = FIG9_WINDOW
+    records = []
+
+    # C10
+    meas, passed, ev = {}, {}, {}
+    for lab, r in readings.items():
+        sizes = {float(d): _final_sizes(r, d) for d in r["deltas"]}
+        means = [sizes[d].mean() for d in sorted(sizes)]
+        parts = {"delta0_one": bool(np.all(sizes[0.0] == 1)),
+                 "delta025_about_14": bool(11 <= sizes[0.25].mean() <= 17),
+                 "grows_with_delta": bool(np.all(np.diff(means) > 0)),
+                 "delta1_almost_all": bool(sizes[1.0].mean() >= 45)}
+        meas[lab] = {"final_size": {str(d): _ms(s) for d, s in sizes.items()}, "parts": parts}
+        passed[lab] = all(parts.values())
+        ev[lab] = ("final sizes " + ", ".join(f"δ={d:g}: {s.mean():.1f}±{s.std():.1f}"
+                                              for d, s in sizes.items())
+                   + ("" if passed[lab] else
+                      " (fails: " + ", ".join(k for k, v in parts.items() if not v) + ")"))
+    verdict, which = _verdict(passed)
+    records.append(claim("C10", {"rule": "δ=0 all 1; δ=0.25 mean in [11,17]; strictly rising; "
+                                         "δ=1 mean ≥ 45", **meas}, verdict,
+                         "; ".join(f"[{k}] {v}" for k, v in ev.items())
+                         + (f". Passes under: {which}." if which else ".")))
+
+    # C11
+    meas, passed, ev = {}, {}, {}
+    for lab in labels:
+        c = np.asarray(rooms[lab])
+        one, none, several = (c == 1).sum(1), (c == 0).sum(1), (c >= 2).sum(1)
+        s = shown_execution
+        meas[lab] = {"rooms": int(c.shape[1]), "exactly_one": _ms(one), "none": _ms(none),
+                     "several": _ms(several),
+                     "shown_execution": {"execution": s, "exactly_one": int(one[s]),
+                                         "none": int(none[s]), "several": int(several[s]),
+                                         "library_size": int(c[s].sum())}}
+        passed[lab] = bool(one.mean() > 7.5)
+        ev[lab] = (f"rooms with exactly one core-policy {one.mean():.1f}±{one.std():.1f} of "
+                   f"{c.shape[1]} (none {none.mean():.1f}, several {several.mean():.1f}); "
+                   f"execution {s}: {one[s]} one, {none[s]} none, {several[s]} several")
+    verdict, which = _verdict(passed)
+    records.append(claim("C11", {"rule": "mean rooms with exactly one core-policy > 7.5", **meas},
+                         verdict, "; ".join(f"[{k}] {v}" for k, v in ev.items())
+                         + (f". Passes under: {which}." if which else ".")))
+
+    # C12
+    high = (0.25, 0.5, 0.75, 1.0)
+    meas, passed, ev = {}, {}, {}
+    for lab, r in readings.items():
+        end = {d: _p4_window(_gain_rows(r, d), -n + _gain_rows(r, d).shape[1],
+                                _gain_rows(r, d).shape[1]) for d in (0.0,) + high}
+        start = {d: _p4_window(_gain_rows(r, d), 0, n) for d in high}
+        pairs = {f"{a:g}-{b:g}": _p4_welch(end[a], end[b])
+                 for i, a in enumerate(high) for b in high[i + 1:]}
+        parts = {"above_0.2_and_rising": all(end[d].mean() > 0.2 and end[d].mean() > start[d].mean()
+                                             for d in high),
+                 "no_significant_difference": all(abs(dd) <= C12_Z * se for dd, se in pairs.values()),
+                 "delta0_around_0.16": bool(0.13 <= end[0.0].mean() <= 0.19)}
+        meas[lab] = {"end": {str(d): _ms(v) for d, v in end.items()},
+                     "start": {str(d): _ms(v) for d, v in start.items()},
+                     "pairs": {k: {"diff": dd, "se": se} for k, (dd, se) in pairs.items()},
+                     "parts": parts}
+        passed[lab] = all(parts.values())
+        worst = max(pairs, key=lambda k: abs(pairs[k][0]) / max(pairs[k][1], 1e-12))
+        ev[lab] = ("end gain " + ", ".join(f"δ={d:g}: {v.mean():.3f}±{v.std():.3f}"
+                                           for d, v in end.items())
+                   + f"; largest pair {worst}: {pairs[worst][0]:+.3f} (SE {pairs[worst][1]:.3f})"
+                   + ("" if passed[lab] else
+                      " (fails: " + ", ".join(k for k, v in parts.items() if not v) + ")"))
+    verdict, which = _verdict(passed)
+    records.append(claim("C12", {"rule": "end (last 10 tasks) > 0.2 and > start for δ ≥ 0.25; "
+                                         f"no pair differs by > {C12_Z} SE; δ=0 end in [0.13, 0.19]",
+                                 **meas}, verdict,
+                         "; ".join(f"[{k}] {v}" for k, v in ev.items())
+                         + (f". Passes under: {which}." if which else ".")))
+
+    # C13
+    names = [str(s) for s in scratch["strategies"]]
+    level = {s: np.asarray(scratch["gain"])[i].mean(axis=1) for i, s in enumerate(names)}
+    sets = {"all strategies": names, "without random": [s for s in names if s != "random"]}
+    meas = {"scratch": {s: _ms(v) for s, v in level.items()}}
+    passed, ev = {}, {}
+    for lab, r in readings.items():
+        K = r["gain"].shape[-1]
+        plpr_level = float(np.mean([_p4_window(_gain_rows(r, d), K - n, K).mean() for d in high]))
+        end0 = _p4_window(_gain_rows(r, 0.0), K - n, K)
+        for set_name, ss in sets.items():
+            key = f"{lab} / {set_name}"
+            ratio = {s: plpr_level / level[s].mean() for s in ss}
+            beat = {s: _p4_welch(end0, level[s]) for s in ss}
+            parts = {"scratch_around_0.12": all(0.09 <= level[s].mean() <= 0.15 for s in ss),
+                     "plpr_nearly_doubles": all(v >= 1.7 for v in ratio.values()),
+                     "delta0_beats_scratch": all(dd > 2 * se for dd, se in beat.values())}
+            meas[key] = {"plpr_level": plpr_level, "delta0_end": _ms(end0), "ratio": ratio,
+                         "delta0_minus_scratch": {s: {"diff": dd, "se": se} for s, (dd, se) in beat.items()},
+                         "parts": parts}
+            passed[key] = all(parts.values())
+            if set_name == "all strategies":
+                ev[lab] = (f"PLPR end level {plpr_level:.3f}, δ=0 end {end0.mean():.3f}; ratio to "
+                           + ", ".join(f"{s} {v:.2f}" for s, v in ratio.items())
+                           + "; δ=0 − " + ", ".join(f"{s} {dd:+.3f} (SE {se:.3f})"
+                                                    for s, (dd, se) in beat.items()))
+    verdict, which = _verdict(passed)
+    fails = {k: [p for p, v in meas[k]["parts"].items() if not v] for k in passed}
+    records.append(claim("C13", {"rule": "scratch mean in [0.09, 0.15]; PLPR end level ≥ 1.7× each; "
+                                         "δ=0 end > each by 2 SE", **meas}, verdict,
+                         "from scratch: " + ", ".join(f"{s} {v.mean():.3f}±{v.std():.3f}"
+                                                      for s, v in level.items())
+                         + "; " + "; ".join(f"[{k}] {v}" for k, v in ev.items())
+                         + (f". Passes under: {which}." if which else
+                            ". Fails: " + "; ".join(f"[{k}] {', '.join(v)}" for k, v in fails.items()) + ".")))
+    return records
+
 
 # --- Sec. 5.2, Theorems 1-3 (notebook 05) --------------------------------------

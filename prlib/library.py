@@ -9,6 +9,10 @@ import numpy as np
 from .domain import OFFICE, Domain
 from .results import ResultFileError, check_float, check_int, load_npz, save_npz
 
+#: Readings of W_Omega in Eq. 6 (NOTES.md): Table 2's running mean W_0, or the
+#: gain of the learned policy followed greedily after learning.
+W_OMEGA_READINGS = ("running", "greedy")
+
 
 class PolicyLibrary:
     """A set of policies Pi_1 .. Pi_n, each with the goal cell of the task it solves.
@@ -20,8 +24,18 @@ class PolicyLibrary:
     def __init__(self, domain: Domain = OFFICE, policies=None, goals=None):
         self.domain = domain
         S = domain.n_states
-        self.policies = np.zeros((0, S), np.int8) if policies is None else np.asarray(policies, np.int8).reshape(-1, S)
-        self.goals = np.zeros((0, 2), np.int64) if goals is None else np.asarray(goals, np.int64).reshape(-1, 2)
+        if policies is None:
+            policies = np.zeros((0, S), np.int8)
+        policies = np.asarray(policies)
+        if policies.ndim != 2 or policies.shape[1] != S:
+            raise ValueError(
+                f"policies: expected shape (n, {S}) for a {domain.width}x{domain.height} domain, "
+                f"got shape {policies.shape}")
+        if policies.size and (policies.min() < 0 or policies.max() >= domain.n_actions):
+            raise ValueError(f"policies: actions must be integers in [0, {domain.n_actions - 1}]")
+        self.policies = policies.astype(np.int8)
+        self.goals = (np.zeros((0, 2), np.int64) if goals is None
+                      else np.asarray(goals, np.int64).reshape(-1, 2))
         if len(self.policies) != len(self.goals):
             raise ValueError(f"goals: {len(self.goals)} goals for {len(self.policies)} policies")
 
@@ -47,16 +61,35 @@ class PolicyLibrary:
         return self.policies[i]
 
     def save(self, path: str | Path, params: dict | None = None) -> Path:
+        """Write the library as ``.npz``, with its domain's shape and walls."""
         return save_npz(path, {"policies": self.policies, "goals": self.goals,
-                               "shape": np.array(self.domain.shape)}, params or {})
+                               "shape": np.array(self.domain.shape),
+                               "wall": self.domain.wall}, params or {})
 
     @classmethod
     def load(cls, path: str | Path, domain: Domain = OFFICE) -> "PolicyLibrary":
+        """Read a library written by :meth:`save`; refuse one of another domain."""
         arrays, _ = load_npz(path)
-        if tuple(arrays["shape"]) != domain.shape:
+        shape = tuple(int(v) for v in arrays["shape"])
+        if shape != tuple(domain.shape):
             raise ResultFileError(
-                f"{path}: a library of a {tuple(arrays['shape'])} domain; this domain is {domain.shape}")
+                f"{path}: a library of a {shape[1]}x{shape[0]} domain (shape {shape}); "
+                f"this domain is {domain.width}x{domain.height} (shape {tuple(domain.shape)})")
+        if "wall" in arrays and not np.array_equal(arrays["wall"], domain.wall):
+            raise ResultFileError(f"{path}: a library of another map of the same shape "
+                                  f"{shape}; its walls differ from this domain's")
         return cls(domain, arrays["policies"], arrays["goals"])
+
+
+def room_counts(library: PolicyLibrary) -> np.ndarray:
+    """How many of the library's policies have their goal in each room (Fig. 8).
+
+    One count per room of the library's domain; goals outside every room
+    (corridor, door) are not counted.
+    """
+    d = library.domain
+    rooms = np.array([d.room_of(tuple(g)) for g in library.goals], dtype=np.int64)
+    return np.bincount(rooms[rooms >= 0], minlength=d.n_rooms)
 
 
 # ----------------------------------------------------------------- PLPR
@@ -92,6 +125,12 @@ class PLPRParams:
     """PRQ temperature increment per episode."""
     first: str = "egreedy"
     """Strategy for a task met with an empty library (Sec. 5.1: anything but pi-reuse)."""
+    w_omega: str = "running"
+    """W_Omega of Eq. 6: "running" = Table 2's W_0, the mean gain of the episodes
+    in which Pi_Omega was chosen; "greedy" = the gain of the learned policy
+    followed greedily for ``eval_episodes`` more episodes, without learning."""
+    eval_episodes: int = 500
+    """Episodes of the greedy evaluation (``w_omega="greedy"`` only)."""
 
     def __post_init__(self):
         from .exploration import QParams, as_strategy
@@ -102,12 +141,36 @@ class PLPRParams:
         check_float("tau0", self.tau0, 0.0)
         check_float("dtau", self.dtau, 0.0)
         as_strategy(self.first)
+        if self.w_omega not in W_OMEGA_READINGS:
+            raise ValueError(f"w_omega: must be one of {W_OMEGA_READINGS}, got {self.w_omega!r}")
+        check_int("eval_episodes", self.eval_episodes, 1)
 
     @property
     def q(self):
         from .exploration import QParams
 
         return QParams(self.alpha, self.gamma, self.episodes, self.horizon)
+
+
+def _eval_seed(seed) -> np.uint64:
+    """The seed of a task's greedy evaluation, derived from the task's own seed."""
+    return np.random.SeedSequence(int(seed), spawn_key=(1,)).generate_state(1, np.uint64)[0]
+
+
+def greedy_gain(policies, states, seeds, p: PLPRParams, domain: Domain = OFFICE,
+                n_threads: int | None = None) -> np.ndarray:
+    """The gain (Eq. 1) of following each policy greedily on its goal state, for
+    ``p.eval_episodes`` episodes without learning: ``pi_reuse(policy, task,
+    psi=1, nu=1, alpha=0)``, one run per policy."""
+    from .exploration import QParams, as_strategy, learn
+
+    policies = np.asarray(policies, np.int8)
+    q = QParams(alpha=0.0, gamma=p.gamma, episodes=p.eval_episodes, horizon=p.horizon)
+    # psi = nu = 1: the past policy acts at every step; the rule is never consulted.
+    r = learn(np.asarray(states), np.asarray(seeds, np.uint64), as_strategy("random"), q,
+              domain=domain, library=policies, past_index=np.arange(len(policies)),
+              psi=1.0, nu=1.0, n_threads=n_threads)
+    return r.W
 
 
 def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, p: PLPRParams,
@@ -118,12 +181,20 @@ def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, p: PLPRParam
     PRQ-Learning (or, with an empty library, from scratch with ``p.first``),
     and adds the learned policy to ``libraries[i]`` (in place) by Eq. 6 with
     ``deltas[i]``.  Returns per-sequence arrays: ``gain`` (the task's average
-    gain, Eq. 1), ``W_max``, ``W_omega`` (Table 2's W_0), ``added``, ``policy``.
+    gain, Eq. 1), ``W_max`` (max of the library policies' W_i; NaN for an
+    empty library), ``W_omega`` (the one Eq. 6 used, by ``p.w_omega``),
+    ``W_running`` (Table 2's W_0), ``W_greedy`` (NaN unless ``p.w_omega ==
+    "greedy"``), ``added``, ``policy``.
     """
     from .exploration import as_strategy, learn
     from .reuse import prq
 
     n = len(libraries)
+    for i, lib in enumerate(libraries):
+        if tuple(lib.domain.shape) != tuple(domain.shape):
+            raise ValueError(f"libraries[{i}]: a library of a {lib.domain.width}x"
+                             f"{lib.domain.height} domain; the tasks' domain is "
+                             f"{domain.width}x{domain.height}")
     goals = np.asarray(goals, dtype=np.int64).reshape(n, 2)
     deltas = np.asarray(deltas, dtype=float).reshape(n)
     plpr_update(0.0, 0.0, deltas)  # validates delta
@@ -132,15 +203,15 @@ def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, p: PLPRParam
     sizes = np.array([len(lib) for lib in libraries])
     S = domain.n_states
     out = {"gain": np.zeros(n), "W_max": np.full(n, np.nan), "W_omega": np.zeros(n),
+           "W_running": np.zeros(n), "W_greedy": np.full(n, np.nan),
            "added": np.zeros(n, bool), "policy": np.zeros((n, S), np.int8)}
     empty, reuse = np.nonzero(sizes == 0)[0], np.nonzero(sizes > 0)[0]
     if len(empty):
         r = learn(states[empty], seeds[empty], as_strategy(p.first), p.q, domain=domain,
                   n_threads=n_threads)
         out["gain"][empty] = r.W
-        out["W_omega"][empty] = r.W
+        out["W_running"][empty] = r.W  # every episode followed the policy being learned
         out["policy"][empty] = r.policies()
-        out["added"][empty] = True  # no policy to compare with: always stored
     if len(reuse):
         m = sizes[reuse].max()
         libs = np.zeros((len(reuse), m, S), np.int8)
@@ -148,13 +219,17 @@ def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, p: PLPRParam
             libs[j, :sizes[i]] = libraries[i].policies
         r = prq(states[reuse], seeds[reuse], libs, sizes[reuse], p.q, tau0=p.tau0,
                 dtau=p.dtau, psi=p.psi, nu=p.nu, domain=domain, n_threads=n_threads)
-        W = r.extra["W_final"]
-        W_max = np.array([W[j, 1:1 + sizes[i]].max() for j, i in enumerate(reuse)])
+        W = r.extra["W_final"]  # index 0: Pi_Omega, 1..n: the library policies
+        out["W_max"][reuse] = [W[j, 1:1 + sizes[i]].max() for j, i in enumerate(reuse)]
         out["gain"][reuse] = r.W
-        out["W_omega"][reuse] = W[:, 0]
-        out["W_max"][reuse] = W_max
+        out["W_running"][reuse] = W[:, 0]
         out["policy"][reuse] = r.policies()
-        out["added"][reuse] = plpr_update(W_max, W[:, 0], deltas[reuse])
+    if p.w_omega == "greedy":
+        out["W_greedy"] = greedy_gain(out["policy"], states, [_eval_seed(s) for s in seeds],
+                                      p, domain=domain, n_threads=n_threads)
+    out["W_omega"] = out["W_greedy"].copy() if p.w_omega == "greedy" else out["W_running"].copy()
+    out["added"][empty] = True  # no policy to compare with: always stored (Sec. 5.1)
+    out["added"][reuse] = plpr_update(out["W_max"][reuse], out["W_omega"][reuse], deltas[reuse])
     for i in np.nonzero(out["added"])[0]:
         libraries[i].add(out["policy"][i], goals[i])
     return out
@@ -199,8 +274,9 @@ def run_plpr(tasks, deltas=(0.0, 0.25, 0.5, 0.75, 1.0), executions: int = 10,
 
     Returns arrays indexed [delta, execution, position in the order]:
     ``order`` (task index, executions x n_tasks), ``gain``, ``W_max``,
-    ``W_omega``, ``added``, ``lib_size`` (after the task) and ``policy``
-    (the learned policy of every task, ... x S).
+    ``W_omega`` (the W_Omega Eq. 6 used), ``W_running``, ``W_greedy`` (see
+    :func:`plpr_step`), ``added``, ``lib_size`` (after the task) and
+    ``policy`` (the learned policy of every task, ... x S); and ``deltas``.
     """
     from .domain import as_task
     from .progress import progress as bar
@@ -214,11 +290,15 @@ def run_plpr(tasks, deltas=(0.0, 0.25, 0.5, 0.75, 1.0), executions: int = 10,
         raise ValueError("tasks, deltas: need at least one task and one delta")
     domain = tasks[0].domain
     order = task_orders(nt, ne, seed)
-    seq = [(d, e) for d in range(nd) for e in range(ne)]
+    # Executions outer, deltas inner: numba splits the runs of a kernel call into
+    # one contiguous block per thread, and a block holding all the large
+    # (delta = 1) libraries would leave the other core idle.  The order of the
+    # runs in a call does not change any result (one seed per run).
+    seq = [(d, e) for e in range(ne) for d in range(nd)]
     libraries = [PolicyLibrary(domain) for _ in seq]
     out = {k: np.zeros((nd, ne, nt), dt) for k, dt in
-           (("gain", float), ("W_max", float), ("W_omega", float), ("added", bool),
-            ("lib_size", np.int64))}
+           (("gain", float), ("W_max", float), ("W_omega", float), ("W_running", float),
+            ("W_greedy", float), ("added", bool), ("lib_size", np.int64))}
     out["policy"] = np.zeros((nd, ne, nt, domain.n_states), np.int8)
     steps = range(nt)
     for t in (bar(steps, desc="PLPR tasks", total=nt) if progress else steps):
@@ -227,7 +307,7 @@ def run_plpr(tasks, deltas=(0.0, 0.25, 0.5, 0.75, 1.0), executions: int = 10,
         res = plpr_step(libraries, goals, [deltas[d] for d, _ in seq], seeds, p,
                         domain=domain, n_threads=n_threads)
         for i, (d, e) in enumerate(seq):
-            for k in ("gain", "W_max", "W_omega", "added", "policy"):
+            for k in ("gain", "W_max", "W_omega", "W_running", "W_greedy", "added", "policy"):
                 out[k][d, e, t] = res[k][i]
             out["lib_size"][d, e, t] = len(libraries[i])
     out["order"] = order
@@ -243,6 +323,13 @@ def library_of(result: dict, d: int, e: int, tasks) -> PolicyLibrary:
     keep = np.nonzero(result["added"][d, e])[0]
     goals = [tasks[result["order"][e, t]].goal for t in keep]
     return PolicyLibrary(tasks[0].domain, result["policy"][d, e, keep], goals)
+
+
+def library_rooms(result: dict, d: int, tasks) -> np.ndarray:
+    """Core-policies per room of every execution's final library at delta index
+    ``d`` (executions x rooms), from :func:`room_counts`."""
+    return np.stack([room_counts(library_of(result, d, e, tasks))
+                     for e in range(result["order"].shape[0])])
 
 
 def run_scratch(tasks, strategies=("random", "1-greedy", "egreedy", "boltzmann"),
@@ -264,6 +351,7 @@ def run_scratch(tasks, strategies=("random", "1-greedy", "egreedy", "boltzmann")
     states = np.array([tasks[i].state for i in order.ravel()])
     gain = np.zeros((len(strategies), executions, nt))
     for si, s in enumerate(strategies):
+        # key 2 + si: streams apart from every delta's (delta keys are in [0, 1]).
         seeds = np.array([_sequence_seed(seed, e, 2.0 + si, t)
                           for e in range(executions) for t in range(nt)], dtype=np.uint64)
         r = learn(states, seeds, as_strategy(s), p.q, domain=tasks[0].domain,
