@@ -157,11 +157,14 @@ def _eval_seed(seed) -> np.uint64:
     return np.random.SeedSequence(int(seed), spawn_key=(1,)).generate_state(1, np.uint64)[0]
 
 
-def greedy_gain(policies, states, seeds, p: PLPRParams, domain: Domain = OFFICE,
+def policy_gains(policies, states, seeds, p: PLPRParams, domain: Domain = OFFICE,
                 n_threads: int | None = None) -> np.ndarray:
-    """The gain (Eq. 1) of following each policy greedily on its goal state, for
-    ``p.eval_episodes`` episodes without learning: ``pi_reuse(policy, task,
-    psi=1, nu=1, alpha=0)``, one run per policy."""
+    """The gain (Eq. 1) of following each stored policy on its own goal state
+    for ``p.eval_episodes`` episodes without learning: ``pi_reuse(policy,
+    task, psi=1, nu=1, alpha=0)``, one run per policy, each its own goal and
+    seed (one kernel call).  It evaluates exactly the int8 policy that Eq. 6
+    would store (arg max of Q, first action on ties), not Q with random
+    tie-breaking as :func:`prlib.reuse.greedy_gain` does."""
     from .exploration import QParams, as_strategy, learn
 
     policies = np.asarray(policies, np.int8)
@@ -225,7 +228,7 @@ def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, p: PLPRParam
         out["W_running"][reuse] = W[:, 0]
         out["policy"][reuse] = r.policies()
     if p.w_omega == "greedy":
-        out["W_greedy"] = greedy_gain(out["policy"], states, [_eval_seed(s) for s in seeds],
+        out["W_greedy"] = policy_gains(out["policy"], states, [_eval_seed(s) for s in seeds],
                                       p, domain=domain, n_threads=n_threads)
     out["W_omega"] = out["W_greedy"].copy() if p.w_omega == "greedy" else out["W_running"].copy()
     out["added"][empty] = True  # no policy to compare with: always stored (Sec. 5.1)
