@@ -242,9 +242,9 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
     libraries = np.ascontiguousarray(libraries, dtype=np.int8)
     if lib_sizes.shape != (runs,) or lib_sizes.min() < 0 or lib_sizes.max() > libraries.shape[1]:
         raise ValueError(f"lib_sizes: expected {runs} sizes in [0, {libraries.shape[1]}]")
-    if libraries.shape[1] == 0:
-        libraries = np.zeros((runs, 1, S), dtype=np.int8)
     n1 = libraries.shape[1] + 1
+    if libraries.shape[1] == 0:  # the kernel wants one (never used) policy slot
+        libraries = np.zeros((runs, 1, S), dtype=np.int8)
     Q = np.zeros((runs, S, A))
     gains = np.zeros((runs, K))
     steps = np.zeros((runs, K), dtype=np.int32)
