@@ -8,7 +8,8 @@
  *   - an episode starts in a uniform free cell other than the goal, at a
  *     uniform position inside it;
  *   - a move is the unit move of the action plus U(-0.2, 0.2) noise on each
- *     coordinate; a move ending in a wall or off the map keeps the position;
+ *     coordinate; a move whose straight path ends in or passes through a wall
+ *     cell, or leaves the map, keeps the position;
  *   - Q-learning, alpha, gamma; the goal is terminal (its target is the
  *     reward 1 alone); reaching it on the h-th action gains gamma^(h-1);
  *   - epsilon-greedy with the paper's convention: in episode k the greedy
@@ -82,6 +83,33 @@ static int read_map(const char *path, Map *m) {
     return m->n_free < 2;
 }
 
+/* Clip [*t0, *t1] of p + t d to lo <= p + t d < lo + 1 (slab test). */
+static inline void slab(double p, double d, int lo, double *t0, double *t1) {
+    if (d == 0.0) { if (p < lo || p >= lo + 1.0) { *t0 = 1.0; *t1 = 0.0; } return; }
+    double a = (lo - p) / d, b = (lo + 1.0 - p) / d;
+    if (a > b) { double t = a; a = b; b = t; }
+    if (a > *t0) *t0 = a;
+    if (b < *t1) *t1 = b;
+}
+
+/* Whether the move (x, y) -> (nx, ny) ends off the map or in a wall, or its
+ * straight path crosses a wall cell (only possible beyond the 4-neighbours). */
+static inline int blocked(const Map *m, double x, double y, double nx, double ny) {
+    if (nx < 0.0 || ny < 0.0) return 1;
+    int cx = (int)nx, cy = (int)ny, sx = (int)x, sy = (int)y;
+    if (cy >= m->h || cx >= m->w || m->wall[cy * m->w + cx]) return 1;
+    if (abs(cx - sx) + abs(cy - sy) <= 1) return 0;
+    for (int gy = sy < cy ? sy : cy; gy <= (sy > cy ? sy : cy); gy++)
+        for (int gx = sx < cx ? sx : cx; gx <= (sx > cx ? sx : cx); gx++)
+            if (m->wall[gy * m->w + gx]) {
+                double t0 = 0.0, t1 = 1.0;
+                slab(x, nx - x, gx, &t0, &t1);
+                slab(y, ny - y, gy, &t0, &t1);
+                if (t0 < t1) return 1;
+            }
+    return 0;
+}
+
 /* One Q-learning episode; returns its gain, writes its length to *steps. */
 static double episode(const Map *m, int goal, double *Q, double eps, int H,
                       double alpha, double gamma, uint64_t *rng, int *steps) {
@@ -94,10 +122,7 @@ static double episode(const Map *m, int goal, double *Q, double eps, int H,
         int a = uniform(rng) < eps ? greedy(q, rng) : randint(rng, A);
         double nx = x + DX[a] + (2.0 * uniform(rng) - 1.0) * NOISE;
         double ny = y + DY[a] + (2.0 * uniform(rng) - 1.0) * NOISE;
-        if (nx >= 0.0 && ny >= 0.0) {
-            int cx = (int)nx, cy = (int)ny;
-            if (cy < m->h && cx < m->w && !m->wall[cy * m->w + cx]) { x = nx; y = ny; }
-        }
+        if (!blocked(m, x, y, nx, ny)) { x = nx; y = ny; }
         int s2 = (int)y * m->w + (int)x;
         if (s2 == goal) {
             q[a] = (1.0 - alpha) * q[a] + alpha * 1.0;

@@ -117,6 +117,20 @@ def threads(n: int | None):
         numba.set_num_threads(old)
 
 
+def check_goals(goals, domain: Domain) -> np.ndarray:
+    """Goal states as int64, each a free cell of ``domain`` with at least one
+    other free cell to start from (episodes never start at the goal)."""
+    goals = np.ascontiguousarray(goals, dtype=np.int64)
+    free = domain.free_states
+    bad = ~np.isin(goals, free)
+    if bad.any():
+        raise ValueError(f"goals: state {int(goals[bad][0])} is not a free cell of the "
+                         f"{domain.width}x{domain.height} domain")
+    if len(free) < 2:
+        raise ValueError("goals: the domain has no free cell other than the goal to start from")
+    return goals
+
+
 def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
           domain: Domain = OFFICE, library: np.ndarray | None = None,
           past_index: np.ndarray | None = None, psi: float = 0.0, nu: float = 1.0,
@@ -128,7 +142,7 @@ def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
     ``strategy``, biased with pi-reuse by ``library[past_index[r]]`` where
     ``past_index[r] >= 0`` (Table 1).  ``Q0`` (runs x S x A) warm-starts Q.
     """
-    goals = np.ascontiguousarray(goals, dtype=np.int64)
+    goals = check_goals(goals, domain)
     seeds = np.ascontiguousarray(seeds, dtype=np.uint64)
     runs = seeds.shape[0]
     if goals.shape != (runs,):

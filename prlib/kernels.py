@@ -38,30 +38,37 @@ _S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(
 _TO_UNIT = 1.0 / 9007199254740992.0  # 2**-53
 
 
+# The random state is a uint64 carried by value through every helper
+# (``st, u = uniform(st)``): held in a register, not re-read from memory around
+# every Q write.  The array-taking functions at the end of the module are the
+# interface for Python callers and tests.
+
 @njit(inline="always")
-def _next(rng):
-    """SplitMix64: advance the state in ``rng[0]`` and return 64 random bits."""
-    rng[0] += _GOLDEN
-    z = rng[0]
+def _next(st):
+    """SplitMix64: the next state and 64 random bits."""
+    st = st + _GOLDEN
+    z = st
     z = (z ^ (z >> _S30)) * _M1
     z = (z ^ (z >> _S27)) * _M2
-    return z ^ (z >> _S31)
+    return st, z ^ (z >> _S31)
 
 
 @njit(inline="always")
-def uniform(rng):
+def uniform(st):
     """A float in [0, 1) with 53 random bits."""
-    return float(_next(rng) >> _S11) * _TO_UNIT
+    st, z = _next(st)
+    return st, float(z >> _S11) * _TO_UNIT
 
 
 @njit(inline="always")
-def randint(rng, n):
+def randint(st, n):
     """An integer in [0, n)."""
-    return int(uniform(rng) * n)
+    st, u = uniform(st)
+    return st, int(u * n)
 
 
 @njit(inline="always")
-def greedy_action(q, rng):
+def greedy_action(q, st):
     """arg max of the row ``q``, ties broken uniformly at random."""
     best = q[0]
     n_best = 1
@@ -71,112 +78,147 @@ def greedy_action(q, rng):
             n_best = 1
         elif q[a] == best:
             n_best += 1
-    if n_best == 1:
-        for a in range(q.shape[0]):
-            if q[a] == best:
-                return a
-    pick = randint(rng, n_best)
+    pick = 0
+    if n_best > 1:
+        st, pick = randint(st, n_best)
     for a in range(q.shape[0]):
         if q[a] == best:
             if pick == 0:
-                return a
+                return st, a
             pick -= 1
-    return 0  # unreachable
+    return st, 0  # unreachable
 
 
 @njit(inline="always")
-def boltzmann_action(q, tau, rng):
+def boltzmann_action(q, tau, st):
     """P(a) proportional to exp(tau Q(s, a)) (Sec. 6), shifted by max Q for stability."""
     n = q.shape[0]
     best = q[0]
     for a in range(1, n):
         best = max(best, q[a])
-    w = np.empty(n)
     total = 0.0
     for a in range(n):
-        w[a] = np.exp(tau * (q[a] - best))
-        total += w[a]
-    u = uniform(rng) * total
+        total += np.exp(tau * (q[a] - best))
+    st, u = uniform(st)
+    u *= total
     for a in range(n - 1):
-        u -= w[a]
+        u -= np.exp(tau * (q[a] - best))
         if u < 0.0:
-            return a
-    return n - 1
+            return st, a
+    return st, n - 1
 
 
 @njit(inline="always")
-def select_action(q, rule, eps, tau, rng):
+def _select(q, rule, eps, tau, st):
     """One action of a rule; ``eps`` is the probability of the greedy action."""
     if rule == GREEDY:
-        return greedy_action(q, rng)
+        return greedy_action(q, st)
     if rule == EGREEDY:
-        if uniform(rng) < eps:
-            return greedy_action(q, rng)
-        return randint(rng, q.shape[0])
+        st, u = uniform(st)
+        if u < eps:
+            return greedy_action(q, st)
+        return randint(st, q.shape[0])
     if rule == BOLTZMANN:
-        return boltzmann_action(q, tau, rng)
-    return randint(rng, q.shape[0])
+        return boltzmann_action(q, tau, st)
+    return randint(st, q.shape[0])
 
 
 @njit(inline="always")
-def start_state(free_cells, goal, rng):
-    """A uniform free cell other than the goal (NOTES.md, start position)."""
+def _start(free_cells, goal, st):
+    """A uniform free cell other than the goal (NOTES.md, start position).
+    The caller guarantees one exists (prlib.exploration.check_goals)."""
     while True:
-        s = free_cells[randint(rng, free_cells.shape[0])]
-        if s != goal:
-            return s
+        st, i = randint(st, free_cells.shape[0])
+        if free_cells[i] != goal:
+            return st, free_cells[i]
 
 
 @njit(inline="always")
-def move(wall, x, y, a, rng):
-    """Unit move plus U(-0.2, 0.2) noise per coordinate; a move ending in a
-    wall or off the map leaves the robot where it was (Sec. 6).  Returns the
-    new position and whether it moved."""
-    nx = x + DX[a] + (2.0 * uniform(rng) - 1.0) * NOISE
-    ny = y + DY[a] + (2.0 * uniform(rng) - 1.0) * NOISE
+def _slab(p, d, lo, t0, t1):
+    """Clip the parameter interval [t0, t1] of p + t d to lo <= p + t d < lo + 1."""
+    if d == 0.0:
+        if p < lo or p >= lo + 1.0:
+            return 1.0, 0.0
+        return t0, t1
+    a = (lo - p) / d
+    b = (lo + 1.0 - p) / d
+    return max(t0, min(a, b)), min(t1, max(a, b))
+
+
+@njit(inline="always")
+def _crosses(x0, y0, x1, y1, cx, cy):
+    """Whether the segment (x0, y0)-(x1, y1) passes through the inside of cell
+    [cx, cx+1) x [cy, cy+1) (slab test; touching an edge or corner does not count)."""
+    t0, t1 = _slab(x0, x1 - x0, cx, 0.0, 1.0)
+    t0, t1 = _slab(y0, y1 - y0, cy, t0, t1)
+    return t0 < t1
+
+
+@njit(inline="always")
+def _move(wall, x, y, a, st):
+    """Unit move plus U(-0.2, 0.2) noise per coordinate (Sec. 6).  Walls block
+    the motion: a move whose straight path ends in, or passes through, a wall
+    cell or leaves the map keeps the robot where it was.  (A move is up to 1.2
+    long, so checking the end point alone would let it jump a one-cell wall.)"""
+    st, u = uniform(st)
+    st, v = uniform(st)
+    nx = x + DX[a] + (2.0 * u - 1.0) * NOISE
+    ny = y + DY[a] + (2.0 * v - 1.0) * NOISE
     if nx < 0.0 or ny < 0.0:
-        return x, y
-    cx = int(nx)
-    cy = int(ny)
+        return st, x, y
+    cx, cy = int(nx), int(ny)
     if cy >= wall.shape[0] or cx >= wall.shape[1] or wall[cy, cx]:
-        return x, y
-    return nx, ny
+        return st, x, y
+    sx, sy = int(x), int(y)
+    if abs(cx - sx) + abs(cy - sy) > 1:
+        # Only a path that ends beyond the 4-neighbours can cross a third cell.
+        for gy in range(min(sy, cy), max(sy, cy) + 1):
+            for gx in range(min(sx, cx), max(sx, cx) + 1):
+                if wall[gy, gx] and _crosses(x, y, nx, ny, gx, gy):
+                    return st, x, y
+    return st, nx, ny
 
 
-@njit
-def episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
-            eps_from_psi, H, alpha, gamma, rng):
+@njit(inline="always")
+def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
+             eps_from_psi, H, alpha, gamma, st):
     """One Q-learning episode (the inner loop of Table 1).
 
     At step h (h = 0 .. H-1) the past policy ``past`` is followed with
     probability psi_h = psi * nu**h; otherwise ``rule`` picks the action, with
     epsilon = 1 - psi_h when ``eps_from_psi`` (Sec. 6.1), else ``eps``.  With
     ``psi = 0`` this is a plain episode of the rule.  Q is updated in place
-    after every step.  Returns (discounted gain, steps taken).
+    after every step.  Returns (state, discounted gain, steps taken).
     """
     ncols = wall.shape[1]
-    s = start_state(free_cells, goal, rng)
-    x = (s % ncols) + uniform(rng)
-    y = (s // ncols) + uniform(rng)
+    st, s = _start(free_cells, goal, st)
+    st, u = uniform(st)
+    st, v = uniform(st)
+    x = (s % ncols) + u
+    y = (s // ncols) + v
     psi_h = psi
     for h in range(H):
-        if psi_h > 0.0 and uniform(rng) < psi_h:
+        follow_past = False
+        if psi_h > 0.0:
+            st, u = uniform(st)
+            follow_past = u < psi_h
+        if follow_past:
             a = past[s]
         else:
             e = 1.0 - psi_h if eps_from_psi else eps
-            a = select_action(Q[s], rule, e, tau, rng)
-        x, y = move(wall, x, y, a, rng)
+            st, a = _select(Q[s], rule, e, tau, st)
+        st, x, y = _move(wall, x, y, a, st)
         s2 = int(y) * ncols + int(x)
         if s2 == goal:
             Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * 1.0
-            return gamma ** h, h + 1
+            return st, gamma ** h, h + 1
         best = Q[s2, 0]
         for b in range(1, Q.shape[1]):
             best = max(best, Q[s2, b])
         Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * gamma * best
         s = s2
         psi_h *= nu
-    return 0.0, H
+    return st, 0.0, H
 
 
 @njit(parallel=True, cache=True)
@@ -191,16 +233,15 @@ def learn_runs(seeds, goals, wall, free_cells, rule, eps0, deps, tau0, dtau,
     Per-episode gains and steps are written to ``gains[r, k]``, ``steps[r, k]``.
     """
     for r in prange(seeds.shape[0]):
-        rng = np.empty(1, dtype=np.uint64)
-        rng[0] = seeds[r]
+        st = seeds[r]
         p = past_index[r]
         past = library[max(p, 0)]
         run_psi = psi if p >= 0 else 0.0
         for k in range(K):
             eps = min(eps0 + k * deps, 1.0)
             tau = tau0 + k * dtau
-            g, n = episode(wall, free_cells, goals[r], Q[r], past, run_psi, nu,
-                           rule, eps, tau, eps_from_psi, H, alpha, gamma, rng)
+            st, g, n = _episode(wall, free_cells, goals[r], Q[r], past, run_psi, nu,
+                                rule, eps, tau, eps_from_psi, H, alpha, gamma, st)
             gains[r, k] = g
             steps[r, k] = n
 
@@ -236,13 +277,12 @@ def prq_runs(seeds, goals, wall, free_cells, library, lib_size, tau0, dtau,
     """
     trace = W_trace.shape[1] > 0
     for r in prange(seeds.shape[0]):
-        rng = np.empty(1, dtype=np.uint64)
-        rng[0] = seeds[r]
+        st = seeds[r]
         n = lib_size[r] + 1
         P = np.empty(n)
         for k in range(K):
             softmax(W[r], n, tau0 + k * dtau, P)
-            u = uniform(rng)
+            st, u = uniform(st)
             j = n - 1
             for i in range(n - 1):
                 u -= P[i]
@@ -250,11 +290,11 @@ def prq_runs(seeds, goals, wall, free_cells, library, lib_size, tau0, dtau,
                     j = i
                     break
             if j == 0:
-                g, m = episode(wall, free_cells, goals[r], Q[r], library[r, 0], 0.0, nu,
-                               GREEDY, 1.0, 0.0, False, H, alpha, gamma, rng)
+                st, g, m = _episode(wall, free_cells, goals[r], Q[r], library[r, 0], 0.0, nu,
+                                    GREEDY, 1.0, 0.0, False, H, alpha, gamma, st)
             else:
-                g, m = episode(wall, free_cells, goals[r], Q[r], library[r, j - 1], psi, nu,
-                               EGREEDY, 0.0, 0.0, True, H, alpha, gamma, rng)
+                st, g, m = _episode(wall, free_cells, goals[r], Q[r], library[r, j - 1], psi,
+                                    nu, EGREEDY, 0.0, 0.0, True, H, alpha, gamma, st)
             W[r, j] = (W[r, j] * U[r, j] + g) / (U[r, j] + 1.0)
             U[r, j] += 1.0
             gains[r, k] = g
@@ -264,3 +304,36 @@ def prq_runs(seeds, goals, wall, free_cells, library, lib_size, tau0, dtau,
                 for i in range(n):
                     W_trace[r, k, i] = W[r, i]
                     P_trace[r, k, i] = P[i]
+
+
+# --- array-state interface for Python callers (tests, theory): ``rng`` is a
+# one-element uint64 array holding the state, advanced in place.
+
+@njit
+def move(wall, x, y, a, rng):
+    """:func:`_move` from Python: returns the new position (x, y)."""
+    rng[0], nx, ny = _move(wall, x, y, a, rng[0])
+    return nx, ny
+
+
+@njit
+def select_action(q, rule, eps, tau, rng):
+    """:func:`_select` from Python: one action of ``rule`` for the Q row ``q``."""
+    rng[0], a = _select(q, rule, eps, tau, rng[0])
+    return a
+
+
+@njit
+def start_state(free_cells, goal, rng):
+    """:func:`_start` from Python."""
+    rng[0], s = _start(free_cells, goal, rng[0])
+    return s
+
+
+@njit
+def episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
+            eps_from_psi, H, alpha, gamma, rng):
+    """:func:`_episode` from Python: returns (discounted gain, steps)."""
+    rng[0], g, n = _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
+                            eps_from_psi, H, alpha, gamma, rng[0])
+    return g, n

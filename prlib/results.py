@@ -147,9 +147,17 @@ def mean_ci(x: np.ndarray, axis: int = 0, level: float = 0.95):
 
 
 # ---------------------------------------------------------------- files
+def engine_hash() -> str:
+    """A hash of the kernels' source: results change when the engine does."""
+    from pathlib import Path as _P
+
+    return hashlib.sha256((_P(__file__).parent / "kernels.py").read_bytes()).hexdigest()[:12]
+
+
 def params_key(params: dict) -> str:
-    """A short hash of the parameters and the package version."""
-    blob = json.dumps({"version": __version__, "params": params}, sort_keys=True, default=str)
+    """A short hash of the parameters, the package version and the engine's source."""
+    blob = json.dumps({"version": __version__, "engine": engine_hash(), "params": params},
+                      sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 

@@ -12,7 +12,8 @@ import numpy as np
 
 from . import kernels
 from .domain import Domain, Task, as_task
-from .exploration import QParams, Strategy, egreedy_strategy, greedy_strategy, learn, threads
+from .exploration import (QParams, Strategy, check_goals, egreedy_strategy, greedy_strategy,
+                          learn, threads)
 from .results import LearningResult, check_float, check_int, run_seeds
 
 
@@ -229,7 +230,7 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
     dtau = check_float("dtau", dtau, 0.0)
     seeds = np.ascontiguousarray(seeds, dtype=np.uint64)
     runs = seeds.shape[0]
-    goals = np.ascontiguousarray(goals, dtype=np.int64)
+    goals = check_goals(goals, d)
     if goals.shape != (runs,):
         raise ValueError(f"goals: expected one goal state per run ({runs}), got shape {goals.shape}")
     lib_sizes = np.ascontiguousarray(lib_sizes, dtype=np.int64)

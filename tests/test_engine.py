@@ -85,8 +85,6 @@ def test_unit_move_plus_uniform_noise(a, dx, dy):
     assert all(within_binomial(c, n, 0.1) for c in counts)
 
 
-@pytest.mark.xfail(strict=True, reason="BUG in kernels.move: only the end point is checked, so a "
-                   "move of up to 1.2 jumps over a one-cell wall (Sec. 6: walls block the motion)")
 def test_a_move_never_passes_through_a_wall():
     """Walls block the robot's motion (Sec. 6).  From x in (2.8, 3) a move East of
     1 + noise (noise up to +0.2) ends beyond the one-cell wall at x = 3, in cell 4:
@@ -371,8 +369,6 @@ def test_malformed_map_and_goal_in_a_wall():
         q_learning((1, 0), domain=d, runs=1, episodes=1)
 
 
-@pytest.mark.xfail(strict=True, reason="BUG: kernels.start_state loops for ever when the goal is "
-                   "the only free cell; nothing validates that a start cell exists")
 def test_goal_as_the_only_free_cell_is_rejected_not_a_hang():
     """A domain whose only free cell is the goal has no start state (episodes start
     in a free cell other than the goal): this must be a ValueError, not a kernel
@@ -404,3 +400,15 @@ def test_bad_threads():
 def test_learn_rejects_mismatched_goals():
     with pytest.raises(ValueError, match=r"^goals:"):
         learn(np.zeros(3, np.int64), run_seeds(1, 2), exploration.STRATEGIES["random"], QParams())
+
+
+def test_a_diagonal_move_does_not_cut_a_wall_corner():
+    """From (1.1, 1.05) a move West ends in cell (0, 0) whenever the noise takes
+    y below 1, but its straight path first enters the wall cell (0, 1) (it
+    crosses x = 1 while y > 1): walls block the motion, so the robot stays."""
+    d = Domain.from_text("rr\n-r")
+    r = rng(9)
+    ends = [kernels.move(d.wall, 1.1, 1.05, 3, r) for _ in range(2000)]
+    assert all(e == (1.1, 1.05) for e in ends)
+    # the same move from (1.5, 0.5), with nothing in the way, always succeeds
+    assert all(kernels.move(d.wall, 1.5, 0.5, 3, r) != (1.5, 0.5) for _ in range(200))
