@@ -27,7 +27,7 @@ test: venv
 	$(BIN)/python -m pytest -q
 
 bench: venv
-	$(BIN)/python benchmarks/bench_engine.py
+	$(BIN)/python benchmarks/bench_reference.py
 
 clean-cache:
 	rm -rf cache
