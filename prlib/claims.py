@@ -233,6 +233,201 @@ def check_fig2(results_by_strategy: dict) -> list[dict]:
 
 
 # --- Sec. 6.1-6.2, Figs. 3-5 (notebooks 02, 03) --------------------------------
+#: Steps that make "the first steps" and "the last ones" of an episode in C5 (of H = 100).
+C5_STEPS = 10
+#: Binomial z beyond which a measured action frequency disagrees with Eq. 2 / Fig. 3.
+C5_Z = 5.0
+#: Episode windows of Fig. 4: "within 500 episodes" is the mean over [400, 500);
+#: "at the end" the last K / 10 episodes (as Fig. 2, :data:`FIG2_END_FRACTION`).
+FIG4_EARLY = (400, 500)
+#: Episodes after which the past policies' W "stabilize" (C8: "after a few episodes").
+C8_SETTLED = 100
+
+
+def check_fig3(measured: dict, psi: float = 1.0, nu: float = 0.95) -> list[dict]:
+    """Verdict of C5 (Fig. 3) from :func:`prlib.reuse.measure_pi_reuse_sources`.
+
+    Rules, fixed from the paper's words before any result was seen:
+
+    * the implementation is the formula: every measured action frequency
+      f_a(h) lies within :data:`C5_Z` binomial sigmas of the probability that
+      Eq. 2 with epsilon = 1 - psi_h gives it (psi_h + r/4 for the past
+      policy's action, (1 - psi_h)^2 + r/4 for the greedy one, r/4 for the
+      other two; r = psi_h (1 - psi_h));
+    * "the past policy dominates the first steps": the measured past-policy
+      share is above 1/2 (more than new and random together) at each of the
+      first :data:`C5_STEPS` steps;
+    * "only the new policy is exploited in the last ones": the measured
+      new-policy share is at least 0.95 at each of the last :data:`C5_STEPS`
+      steps.
+
+    Reproduced if all three hold, otherwise not reproduced.
+    """
+    f = np.asarray(measured["freq"], dtype=float)
+    n = int(measured["runs"])
+    H = f.shape[0]
+    psi_h = psi * nu ** np.arange(H)
+    r = psi_h * (1 - psi_h)
+    p = np.stack([psi_h + r / 4, (1 - psi_h) ** 2 + r / 4, r / 4, r / 4], axis=1)
+    sd = np.sqrt(p * (1 - p) / n)
+    with np.errstate(divide="ignore", invalid="ignore"):  # p = 0 or 1: f must equal p
+        z = np.where(sd > 0, np.abs(f - p) / np.where(sd > 0, sd, 1.0),
+                     np.where(np.isclose(f, p, rtol=0, atol=1e-12), 0.0, np.inf))
+    k = min(C5_STEPS, H)
+    first = np.asarray(measured["past"])[:k]
+    last = np.asarray(measured["new"])[-k:]
+    agree, dominates, only_new = bool(z.max() <= C5_Z), bool(first.min() > 0.5), bool(last.min() >= 0.95)
+    verdict = "reproduced" if agree and dominates and only_new else "not reproduced"
+    return [claim("C5", {"runs_per_step": n, "max_z": float(z.max()),
+                         "past_first_steps_min": float(first.min()),
+                         "new_last_steps_min": float(last.min()),
+                         "past_h0": float(measured["past"][0]), "new_h_last": float(measured["new"][-1])},
+                  verdict,
+                  f"{n} measured episodes per step: action frequencies within {z.max():.1f} σ of "
+                  f"Eq. 2 (limit {C5_Z:g}); past policy ≥ {first.min():.3f} in steps 1-{k}, "
+                  f"new policy ≥ {last.min():.3f} in the last {k}.")]
+
+
+def _spread(x) -> dict:
+    """Mean and std over runs."""
+    x = np.asarray(x, dtype=float)
+    return {"mean": float(x.mean()), "std": float(x.std())}
+
+
+def _window(gains: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Per-run mean gain over episodes [start, stop), clipped to the run's length."""
+    K = gains.shape[1]
+    start, stop = min(start, K - 1), min(stop, K)
+    return gains[:, start:stop].mean(axis=1)
+
+
+def check_fig4(gains: dict, alternative: dict | None = None) -> list[dict]:
+    """Verdicts of C6 and C7 (Fig. 4) from per-episode gains (runs x K) of
+    PRQ-Learning with "L1", "L2", "L3" and of Q-learning with "1-greedy".
+    ``alternative`` holds the same for another reading (υ = 0.05 of Sec. 6.3).
+
+    Rules, fixed from the paper's words before any result was seen:
+
+    * C6 "greater than 0.1 in only 500 iterations, and more than 0.25 at the
+      end": for both L2 and L3, the mean over runs of the gain over episodes
+      [400, 500) is > 0.1 (:data:`FIG4_EARLY`) and over the last K / 10
+      episodes is > 0.25.  Both → reproduced; if not, but both hold under
+      ``alternative`` → reproduced under another reading; else not reproduced.
+    * C7 "similar to ... 1-greedy ... reusing the past policies is not useful,
+      so it follows ... 1-greedy": with W the per-run mean gain over the K
+      episodes, L1 minus 1-greedy (:func:`welch_diff`) is not below -2 SE
+      ("no harm") and within ±2 SE ("like").  Both → reproduced; no harm but
+      L1 significantly *above* 1-greedy → reproduced under another reading
+      (the colon's reading: "like" as "no worse than"); L1 below → not reproduced.
+    """
+    K = np.asarray(gains["L3"]).shape[1]
+    end = (K - max(1, int(round(K * FIG2_END_FRACTION))), K)
+
+    def c6(g):
+        m = {}
+        for lib in ("L2", "L3"):
+            x = np.asarray(g[lib], dtype=float)
+            e, f = _window(x, *FIG4_EARLY), _window(x, *end)
+            m[lib] = {"early": _spread(e), "end": _spread(f)}
+        ok = all(m[lib]["early"]["mean"] > 0.1 and m[lib]["end"]["mean"] > 0.25 for lib in m)
+        return m, ok
+
+    m6, ok6 = c6(gains)
+    alt_ok = None
+    if alternative is not None and all(k in alternative for k in ("L2", "L3")):
+        m6_alt, alt_ok = c6(alternative)
+        m6["alternative"] = m6_alt
+    v6 = ("reproduced" if ok6 else "reproduced under another reading" if alt_ok
+          else "not reproduced")
+    ev6 = "; ".join(f"{lib}: {m6[lib]['early']['mean']:.3f} in episodes {FIG4_EARLY[0]}-{FIG4_EARLY[1]}, "
+                    f"{m6[lib]['end']['mean']:.3f} in the last {end[1] - end[0]}" for lib in ("L2", "L3"))
+    if alt_ok is not None and not ok6:
+        ev6 += f" (other reading: {'holds' if alt_ok else 'fails too'})"
+    records = [claim("C6", m6, v6, ev6 + " (needed > 0.1 and > 0.25).")]
+
+    l1 = np.asarray(gains["L1"], dtype=float).mean(axis=1)
+    g1 = np.asarray(gains["1-greedy"], dtype=float).mean(axis=1)
+    d, se = welch_diff(l1, g1)
+    e1, eg = _window(np.asarray(gains["L1"], float), *end), _window(np.asarray(gains["1-greedy"], float), *end)
+    no_harm, like = d >= -2 * se, abs(d) <= 2 * se
+    v7 = ("reproduced" if no_harm and like else "reproduced under another reading" if no_harm
+          else "not reproduced")
+    records.append(claim(
+        "C7", {"W_L1": _spread(l1), "W_1greedy": _spread(g1), "diff": d, "se": se,
+               "end_L1": _spread(e1), "end_1greedy": _spread(eg)}, v7,
+        f"gain over all {K} episodes: L1 {l1.mean():.3f} vs 1-greedy {g1.mean():.3f} "
+        f"(difference {d:+.3f}, SE {se:.3f}); last {end[1] - end[0]}: {e1.mean():.3f} vs {eg.mean():.3f}"
+        + ("" if like else "; L1 is significantly above 1-greedy: no harm, but not 'like' it"
+           if no_harm else "; L1 is significantly below 1-greedy")))
+    return records
+
+
+def check_fig5(W_trace: np.ndarray, P_trace: np.ndarray, greedy_gain: dict | None = None) -> list[dict]:
+    """Verdicts of C8 and C9 (Fig. 5) from PRQ-Learning with L3 = {Π₂, Π₃, Π₄, Π₅}:
+    ``W_trace``/``P_trace`` (runs x K x 5, index 0 Π_Ω, then Π₂, Π₃, Π₄, Π₅)
+    and optionally ``greedy_gain`` {episode: per-run greedy gain of Q}.
+    Curves are means over runs.
+
+    Rules, fixed from the paper's words before any result was seen:
+
+    * C8 (a) "W₂, W₃, W₄ stabilize below 0.05": each mean W stays < 0.05 at
+      every episode from :data:`C8_SETTLED` on; (b) "W₅ increases up to
+      0.15": its final mean W is in [0.10, 0.20]; (c) "W_Ω ... higher than 0.3
+      by iteration 500": Table 2's W_0 after episode 500 is > 0.3.  All three
+      → reproduced; (a), (b) and, instead of (c), the greedy gain of the Q of
+      episode 500 > 0.3 → reproduced under another reading (W_Ω as "the
+      average reward received when following Π_Ω greedily", Sec. 4.3); else
+      not reproduced.
+    * C9 (a) "all the past policies have the same probability (0.2)": P of
+      episode 1 is 0.2 for all five; (b) "the probability of Π₅ grows": its
+      largest mean P is ≥ 0.3; (c) "for the other past policies ... down to
+      0": their final mean P < 0.01; (d) "after 400 iterations, [P(Π_Ω)'s]
+      bigger than the rest": the episode after which mean P(Π_Ω) stays the
+      largest is within 400 ± 200; (e) "achieves the value of 1": final mean
+      P(Π_Ω) > 0.99.  All five → reproduced, else not reproduced.
+    """
+    W = np.asarray(W_trace, dtype=float).mean(axis=0)
+    P = np.asarray(P_trace, dtype=float).mean(axis=0)
+    K = W.shape[0]
+    k500 = min(500, K) - 1
+    settled = W[min(C8_SETTLED, K - 1):, 1:4].max(axis=0)
+    a, b, c = bool(settled.max() < 0.05), bool(0.10 <= W[-1, 4] <= 0.20), bool(W[k500, 0] > 0.3)
+    m8 = {"W_234_max_after_settled": settled, "W5_final": W[-1, 4], "W5_max": W[:, 4].max(),
+          "W_omega_500": W[k500, 0], "W_omega_final": W[-1, 0]}
+    g = None
+    if greedy_gain and 500 in greedy_gain:
+        g = np.asarray(greedy_gain[500], dtype=float)
+        m8["greedy_gain_500"] = _spread(g)
+    v8 = ("reproduced" if a and b and c else
+          "reproduced under another reading" if a and b and g is not None and g.mean() > 0.3
+          else "not reproduced")
+    ev8 = (f"W₂, W₃, W₄ ≤ {settled.max():.3f} after episode {C8_SETTLED}; W₅ ends at {W[-1, 4]:.3f}; "
+           f"Table 2's W_Ω at episode 500 = {W[k500, 0]:.3f}")
+    if g is not None:
+        ev8 += f", greedy gain of Q at episode 500 = {g.mean():.3f} ± {g.std():.3f}"
+    records = [claim("C8", m8, v8, ev8 + ".")]
+
+    # The first episode from which P(Π_Ω) is the largest for good.
+    not_top = np.nonzero(P[:, 0] < P[:, 1:].max(axis=1))[0]
+    cross = int(not_top[-1] + 2) if len(not_top) else 1  # 1-based episode
+    reached = int((np.asarray(P_trace)[:, -1, 0] > 0.99).sum())  # evidence only, not a rule
+    ok = {"start_0.2": bool(np.allclose(P[0], 0.2, atol=1e-12)),
+          "P5_grows": bool(P[:, 4].max() >= 0.3),
+          "others_to_0": bool(P[-1, 1:4].max() < 0.01),
+          "omega_largest_about_400": bool(200 <= cross <= 600),
+          "omega_reaches_1": bool(P[-1, 0] > 0.99)}
+    records.append(claim(
+        "C9", {"P_first": P[0], "P5_max": P[:, 4].max(), "P5_argmax_episode": int(P[:, 4].argmax() + 1),
+               "P_234_final_max": P[-1, 1:4].max(), "omega_largest_from": cross,
+               "P_omega_final": P[-1, 0], "runs_P_omega_final_above_0.99": reached, "checks": ok},
+        "reproduced" if all(ok.values()) else "not reproduced",
+        f"P starts at {P[0].min():.3f}-{P[0].max():.3f}; P(Π₅) peaks at {P[:, 4].max():.3f} "
+        f"(episode {P[:, 4].argmax() + 1}); P(Π₂,₃,₄) end ≤ {P[-1, 1:4].max():.4f}; "
+        f"P(Π_Ω) the largest from episode {cross} on and ends at {P[-1, 0]:.4f} "
+        f"(above 0.99 in {reached} of {len(P_trace)} runs)"
+        + ("." if all(ok.values()) else f"; failed: {', '.join(k for k, v in ok.items() if not v)}.")))
+    return records
+
 
 # --- Sec. 6.3, Figs. 7-9 (notebook 04) -----------------------------------------
 #: Tasks that make "the start" and "the end" of a sequence of Fig. 9 (the first / last 10 of 50).

@@ -95,8 +95,8 @@ def pi_reuse(past_policy, task: Task | str, psi: float = 1.0, nu: float = 0.95,
 
 
 #: The map of the Fig. 3 measurement: one free cell c = (1, 1) boxed in by
-#: walls, and the goal (4, 1) out of reach (two wall cells away: a move of at
-#: most 1.2 can end beyond a one-cell wall), so every step starts in c.
+#: walls, and the goal (4, 1) out of reach behind two wall cells, so every
+#: step starts in c.
 SOURCE_MAP = "------\n-r--r-\n------\n"
 
 

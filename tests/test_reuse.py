@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from prlib import kernels, reuse
-from prlib.domain import OFFICE, Domain, Task
+from prlib.domain import OFFICE, Domain, Task, task
 from prlib.exploration import Strategy, q_learning
 from prlib.library import PolicyLibrary
 
@@ -295,7 +295,8 @@ def test_prq_rejects_library_policies_that_do_not_fit():
     with pytest.raises(ValueError, match="library"):
         reuse.prq_learning(OMEGA, PolicyLibrary(ROOM, [policy(ROOM, N)], [(4, 4)]), episodes=2)
     with pytest.raises(ValueError, match="libraries"):
-        reuse.prq(np.zeros(2), np.zeros(2), np.full((2, 1, OFFICE.n_states), 7), np.ones(2),
+        reuse.prq(np.full(2, task(OMEGA).state), np.zeros(2), np.full((2, 1, OFFICE.n_states), 7),
+                  np.ones(2),
                   reuse.QParams(episodes=2))
 
 
