@@ -243,3 +243,63 @@ def test_scratch_runner_uses_the_same_orders():
     assert np.array_equal(s["order"], task_orders(5, 2, 4))
     assert np.array_equal(s["order"], small_run(deltas=(0.5,))["order"])
     assert s["strategies"].tolist() == ["random", "egreedy"]
+
+
+# ------------------------------------------------------------ the C10-C13 rules
+def synthetic(sizes, end_gain, start_gain=0.15, executions=4, n_tasks=20, spread=0.01):
+    """A run_plpr-like result: final sizes and start/end gains per delta, as asked."""
+    deltas = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+    rng = np.random.default_rng(0)
+    lib = np.zeros((5, executions, n_tasks), np.int64)
+    gain = np.zeros((5, executions, n_tasks))
+    for d in range(5):
+        lib[d] = np.linspace(1, sizes[d], n_tasks).round()
+        gain[d, :, :10] = start_gain
+        gain[d, :, 10:] = end_gain[d]
+        gain[d] += rng.normal(0, spread, gain[d].shape)
+    return {"deltas": deltas, "lib_size": lib, "gain": gain}
+
+
+def scratch_like(levels, executions=4, n_tasks=20):
+    rng = np.random.default_rng(1)
+    g = np.array([np.full((executions, n_tasks), v) + rng.normal(0, 0.005, (executions, n_tasks))
+                  for v in levels.values()])
+    return {"gain": g, "strategies": np.array(list(levels))}
+
+
+def rooms_like(one, executions=4, n_rooms=15):
+    c = np.zeros((executions, n_rooms), int)
+    c[:, :one] = 1
+    return c
+
+
+def test_plpr_claim_rules_on_synthetic_results():
+    from prlib.claims import check_plpr
+
+    paper = synthetic([1, 14, 25, 40, 48], [0.16, 0.25, 0.25, 0.25, 0.25])
+    small = synthetic([1, 9, 15, 30, 40], [0.16, 0.25, 0.25, 0.25, 0.25])
+    scratch = scratch_like({"random": 0.11, "1-greedy": 0.12, "egreedy": 0.12, "boltzmann": 0.12})
+    rooms = {"default": rooms_like(12), "greedy": rooms_like(6)}
+    v = {r["id"]: r["verdict"] for r in check_plpr({"default": paper, "greedy": small}, scratch, rooms)}
+    assert v == {"C10": "reproduced", "C11": "reproduced", "C12": "reproduced", "C13": "reproduced"}
+    # the default fails C10/C11, the alternative passes: "under another reading"
+    v = {r["id"]: r["verdict"] for r in check_plpr({"default": small, "greedy": paper}, scratch,
+                                                   {"default": rooms_like(6), "greedy": rooms_like(12)})}
+    assert v["C10"] == v["C11"] == "reproduced under another reading"
+    # neither passes
+    v = {r["id"]: r["verdict"] for r in check_plpr({"default": small, "greedy": small}, scratch,
+                                                   {"default": rooms_like(7), "greedy": rooms_like(7)})}
+    assert v["C10"] == v["C11"] == "not reproduced"
+    # C12: one delta >= 0.25 at 0.19 fails "more than 0.2"; a significant gap among them fails too
+    low = synthetic([1, 14, 25, 40, 48], [0.16, 0.25, 0.25, 0.25, 0.19])
+    gap = synthetic([1, 14, 25, 40, 48], [0.16, 0.22, 0.25, 0.25, 0.30])
+    for bad in (low, gap):
+        rec = check_plpr({"default": bad}, scratch, {"default": rooms_like(12)})
+        assert rec[2]["id"] == "C12" and rec[2]["verdict"] == "not reproduced"
+    # C13: a random baseline at 0.02 fails "all strategies"; without it the claim holds
+    scratch2 = scratch_like({"random": 0.02, "1-greedy": 0.12, "egreedy": 0.12, "boltzmann": 0.12})
+    rec = check_plpr({"default": paper}, scratch2, {"default": rooms_like(12)})[3]
+    assert rec["verdict"] == "reproduced under another reading" and "without random" in rec["evidence"]
+    # ... and a from-scratch strategy as good as delta = 0 fails it
+    scratch3 = scratch_like({"random": 0.12, "1-greedy": 0.12, "egreedy": 0.16, "boltzmann": 0.12})
+    assert check_plpr({"default": paper}, scratch3, {"default": rooms_like(12)})[3]["verdict"] == "not reproduced"
