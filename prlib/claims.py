@@ -322,6 +322,7 @@ def check_fig4(gains: dict, alternative: dict | None = None) -> list[dict]:
     """
     K = np.asarray(gains["L3"]).shape[1]
     end = (K - max(1, int(round(K * FIG2_END_FRACTION))), K)
+    early = (min(FIG4_EARLY[0], K - 1), min(FIG4_EARLY[1], K))  # clipped as _window does
 
     def c6(g):
         m = {}
@@ -339,7 +340,7 @@ def check_fig4(gains: dict, alternative: dict | None = None) -> list[dict]:
         m6["alternative"] = m6_alt
     v6 = ("reproduced" if ok6 else "reproduced under another reading" if alt_ok
           else "not reproduced")
-    ev6 = "; ".join(f"{lib}: {m6[lib]['early']['mean']:.3f} in episodes {FIG4_EARLY[0]}-{FIG4_EARLY[1]}, "
+    ev6 = "; ".join(f"{lib}: {m6[lib]['early']['mean']:.3f} in episodes {early[0]}-{early[1]}, "
                     f"{m6[lib]['end']['mean']:.3f} in the last {end[1] - end[0]}" for lib in ("L2", "L3"))
     if alt_ok is not None and not ok6:
         ev6 += f" (other reading: {'holds' if alt_ok else 'fails too'})"
