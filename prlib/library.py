@@ -1,4 +1,12 @@
-"""Sec. 5.1: the Policy Library (Definition 3) and PLPR (Table 3)."""
+"""Sec. 5.1: the Policy Library (Definition 3) and PLPR (Table 3); Sec. 6.3's runner.
+
+Readings fixed here (NOTES.md): W_max is the largest W_i of the *library*
+policies in PRQ-Learning's table, never the new policy's own W_0; W_Omega is
+Table 2's running mean W_0 by default, or (``PLPRParams(w_omega="greedy")``)
+the gain of the stored policy followed for ``eval_episodes`` more episodes
+without learning; Eq. 6 is strict; a task met with an empty library is
+learned with ``PLPRParams.first`` (epsilon-greedy) and always stored.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass
