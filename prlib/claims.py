@@ -629,3 +629,87 @@ def check_plpr(readings: dict, scratch: dict, rooms: dict, shown_execution: int 
 
 
 # --- Sec. 5.2, Theorems 1-3 (notebook 05) --------------------------------------
+
+#: Tolerances of the Theorem 1-3 checks, fixed from the paper's words before any result:
+#: "confidence of 1" and "symmetric" are read as within 5 %; a bound "holds" on a
+#: task distribution when it holds for at least 95 % of the (task, execution) runs.
+THEORY_TOL = 0.05
+
+
+def check_theorems_1_2(per_delta: dict) -> dict:
+    """Verdict of C14 (Theorems 1-2) from the measurements of notebook 05.
+
+    ``per_delta`` maps each delta to a dict with ``conditions``
+    (:func:`prlib.theory.theorem1_conditions`), ``basis_fraction`` (share of
+    the executions whose final library is a delta-Basis-Library, Definition 8,
+    violations counted only beyond 2 standard errors) and ``theorem2`` (a dict
+    with ``level`` = 2 eta delta and ``basis_fraction`` at that level, or
+    ``level`` > 1 and ``basis_fraction`` None when 2 eta delta leaves [0, 1]).
+    Rule, fixed before any result was seen:
+
+    * the premises hold at a delta if conditions (i) (every execution
+      properly executed: eta >= 0.95 and W_Pi >= 0.95 W*) and (ii) (delta-
+      similarity symmetric: at most 5 % of the similar pairs one way only)
+      hold; (iii) (infinitely many tasks) can never hold and is reported only;
+    * the result holds at a delta if every execution's final library is a
+      delta-Basis-Library;
+    * "reproduced" if the premises hold at some delta and the result holds at
+      every such delta; "not reproduced" if the premises hold somewhere and the
+      result fails there; if the premises hold nowhere the theorem is not
+      tested by this domain: "reproduced under another reading" if the result
+      holds at every delta anyway, else "not reproduced" (premises and result
+      both fail; the evidence says by how much).
+    """
+    premises = {d: v["conditions"]["i"]["holds"] and v["conditions"]["ii"]["holds"]
+                for d, v in per_delta.items()}
+    result = {d: v["basis_fraction"] == 1.0 for d, v in per_delta.items()}
+    tested = [d for d, ok in premises.items() if ok]
+    if tested:
+        verdict = "reproduced" if all(result[d] for d in tested) else "not reproduced"
+    else:
+        verdict = "reproduced under another reading" if all(result.values()) else "not reproduced"
+    parts = []
+    for d, v in per_delta.items():
+        c = v["conditions"]
+        t2 = v["theorem2"]
+        t2s = (f"2ηδ = {t2['level']:.2f} > 1, outside Definition 6" if t2["basis_fraction"] is None
+               else f"2ηδ = {t2['level']:.2f}-basis in {100 * t2['basis_fraction']:.0f} %")
+        parts.append(
+            f"δ = {d:g}: (i) η median {c['i']['eta_median']:.2f}, min {c['i']['eta_min']:.2f}, "
+            f"W_Π/W* median {c['i']['optimal_median']:.2f}, properly executed "
+            f"{100 * c['i']['fraction_proper']:.0f} %; (ii) one-way similar pairs "
+            f"{100 * c['ii']['one_way_fraction']:.0f} %; (iii) {c['iii']['added_last']:.1f} policies "
+            f"added over the last {c['iii']['last']} tasks; δ-basis in "
+            f"{100 * v['basis_fraction']:.0f} % of executions; {t2s}")
+    head = ("premises hold at δ = " + ", ".join(f"{d:g}" for d in tested) if tested else
+            "the premises hold at no δ (the theorem is not tested by this domain)")
+    return claim("C14", {str(d): v for d, v in per_delta.items()}, verdict,
+                 head + ". " + "; ".join(parts) + ".")
+
+
+def check_theorem3(per_delta: dict) -> dict:
+    """Verdict of C15 (Theorem 3, Eq. 8) from held-out tasks.
+
+    ``per_delta`` maps each delta to a dict with ``fraction`` (share of the
+    held-out PRQ-Learning runs with W_Omega > eta delta W*_Omega, eta that
+    run's measured confidence), ``fraction_eta1`` (the same with eta = 1),
+    ``premise`` (the final libraries are delta-Basis-Libraries in every
+    execution and PRQ-Learning is properly executed, as for C14), and
+    ``eta_median``.  Rule, fixed before any result was seen: the bound holds
+    at a delta if ``fraction`` >= 0.95; "reproduced" if it holds at every
+    delta and so does the premise; "reproduced under another reading" if it
+    holds at every delta although the premise fails somewhere (Eq. 8 is
+    observed outside the theorem's conditions); "not reproduced" if the bound
+    fails at some delta.
+    """
+    holds = {d: v["fraction"] >= 1 - THEORY_TOL for d, v in per_delta.items()}
+    if not all(holds.values()):
+        verdict = "not reproduced"
+    elif all(v["premise"] for v in per_delta.values()):
+        verdict = "reproduced"
+    else:
+        verdict = "reproduced under another reading"
+    parts = [f"δ = {d:g}: W_Ω > ηδW* in {100 * v['fraction']:.0f} % (η median {v['eta_median']:.2f}), "
+             f"> δW* (η = 1) in {100 * v['fraction_eta1']:.0f} %, premise "
+             f"{'holds' if v['premise'] else 'fails'}" for d, v in per_delta.items()]
+    return claim("C15", {str(d): v for d, v in per_delta.items()}, verdict, "; ".join(parts) + ".")
