@@ -198,6 +198,8 @@ def bfs_bound(goals, gamma: float = 0.95, horizon: int = 100, domain: Domain = O
 def _shift_or(src: np.ndarray, dy: int, dx: int, out: np.ndarray, mask: np.ndarray) -> None:
     """out[..., y, x] |= src[..., y + dy, x + dx] & mask[y, x] (outside the array: False)."""
     H, W = src.shape[-2:]
+    if abs(dy) >= H or abs(dx) >= W:
+        return  # the shift leaves the array
     ys, yd = (slice(dy, H), slice(0, H - dy)) if dy >= 0 else (slice(0, H + dy), slice(-dy, H))
     xs, xd = (slice(dx, W), slice(0, W - dx)) if dx >= 0 else (slice(0, W + dx), slice(-dx, W))
     out[..., yd, xd] |= src[..., ys, xs] & mask[yd, xd]
