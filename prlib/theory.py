@@ -886,6 +886,13 @@ def theorem_checks(result: dict, audit: dict, held: dict, W, W_star, n_tasks: in
                       "condition_i_fraction": float(np.mean([c.condition_i for c in checks])),
                       "condition_ii_fraction": float(np.mean([c.condition_ii for c in checks])),
                       "similar_pairs_mean": float(np.mean([len(c.similar_pairs) for c in checks])),
+                      # library order is insertion order: for a pair (i, k) with k < i, PLPR's
+                      # Eq. 6 test at i's insertion saw k (an estimation error); with k > i it
+                      # never tested that direction (the symmetry the proof assumes)
+                      "pairs_tested_mean": float(np.mean([sum(k < i for i, k in c.similar_pairs)
+                                                          for c in checks])),
+                      "pairs_untested_mean": float(np.mean([sum(k > i for i, k in c.similar_pairs)
+                                                            for c in checks])),
                       "uncovered_mean": float(np.mean([len(c.uncovered) for c in checks])),
                       "tasks_outside_mean": float(np.mean([c.n_tasks_outside for c in checks])),
                       "theorem2": t2}
