@@ -68,21 +68,22 @@ def randint(st, n):
 
 
 @njit(inline="always")
-def greedy_action(q, st):
-    """arg max of the row ``q``, ties broken uniformly at random."""
-    best = q[0]
+def greedy_action(Q, s, st):
+    """arg max_a Q[s, a], ties broken uniformly at random.  (The helpers index
+    Q[s, a] rather than take a row view: measurably faster in the hot loop.)"""
+    best = Q[s, 0]
     n_best = 1
-    for a in range(1, q.shape[0]):
-        if q[a] > best:
-            best = q[a]
+    for a in range(1, Q.shape[1]):
+        if Q[s, a] > best:
+            best = Q[s, a]
             n_best = 1
-        elif q[a] == best:
+        elif Q[s, a] == best:
             n_best += 1
     pick = 0
     if n_best > 1:
         st, pick = randint(st, n_best)
-    for a in range(q.shape[0]):
-        if q[a] == best:
+    for a in range(Q.shape[1]):
+        if Q[s, a] == best:
             if pick == 0:
                 return st, a
             pick -= 1
@@ -90,8 +91,9 @@ def greedy_action(q, st):
 
 
 @njit(inline="always")
-def boltzmann_action(q, tau, st):
+def boltzmann_action(Q, s, tau, st):
     """P(a) proportional to exp(tau Q(s, a)) (Sec. 6), shifted by max Q for stability."""
+    q = Q[s]
     n = q.shape[0]
     best = q[0]
     for a in range(1, n):
@@ -109,18 +111,18 @@ def boltzmann_action(q, tau, st):
 
 
 @njit(inline="always")
-def _select(q, rule, eps, tau, st):
+def _select(Q, s, rule, eps, tau, st):
     """One action of a rule; ``eps`` is the probability of the greedy action."""
     if rule == GREEDY:
-        return greedy_action(q, st)
+        return greedy_action(Q, s, st)
     if rule == EGREEDY:
         st, u = uniform(st)
         if u < eps:
-            return greedy_action(q, st)
-        return randint(st, q.shape[0])
+            return greedy_action(Q, s, st)
+        return randint(st, Q.shape[1])
     if rule == BOLTZMANN:
-        return boltzmann_action(q, tau, st)
-    return randint(st, q.shape[0])
+        return boltzmann_action(Q, s, tau, st)
+    return randint(st, Q.shape[1])
 
 
 @njit(inline="always")
@@ -206,7 +208,7 @@ def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
             a = past[s]
         else:
             e = 1.0 - psi_h if eps_from_psi else eps
-            st, a = _select(Q[s], rule, e, tau, st)
+            st, a = _select(Q, s, rule, e, tau, st)
         st, x, y = _move(wall, x, y, a, st)
         s2 = int(y) * ncols + int(x)
         if s2 == goal:
@@ -318,8 +320,8 @@ def move(wall, x, y, a, rng):
 
 @njit
 def select_action(q, rule, eps, tau, rng):
-    """:func:`_select` from Python: one action of ``rule`` for the Q row ``q``."""
-    rng[0], a = _select(q, rule, eps, tau, rng[0])
+    """:func:`_select` from Python: one action of ``rule`` for the Q row ``q`` (1-D)."""
+    rng[0], a = _select(q.reshape(1, -1), 0, rule, eps, tau, rng[0])
     return a
 
 
