@@ -17,9 +17,11 @@ One function per definition, in the paper's terms:
 
 Gains follow the engine's convention: reaching the goal on the h-th action
 gains gamma**(h-1).  The reuse gain is Definition 4 with a fixed parameter
-vector theta = (K, H, psi, nu); by default K = 1, the theta of every reuse call
-of PRQ-Learning (Table 2: "call pi-reuse(Pi_k, 1, H, psi, v)"), from a new Q
-of zeros (Table 1's initialisation).
+vector theta = (K, H, psi, nu), from a new Q of zeros (Table 1's
+initialisation).  Notebook 05 uses the paper's K = 2000 (the number
+PRQ-Learning's W_i estimates); K = 1, the theta of every reuse call inside
+Table 2 ("call pi-reuse(Pi_k, 1, H, psi, v)"), is the cheap default of
+:func:`reuse_gains` and the notebook's sensitivity reading.
 """
 from __future__ import annotations
 
@@ -578,8 +580,13 @@ def proper_execution(W_max_hat, W_max, W_pi_hat, W_pi) -> np.ndarray:
     ratio with a zero denominator sets no limit; 0 vs a positive value gives 0).
     NaN where an input is NaN.  Definition 10 also asks Pi_Omega to be optimal;
     :func:`optimality` measures that separately."""
-    arrs = np.broadcast_arrays(*(_nonneg(n, x) for n, x in (
-        ("W_max_hat", W_max_hat), ("W_max", W_max), ("W_pi_hat", W_pi_hat), ("W_pi", W_pi))))
+    named = [(n, _nonneg(n, x)) for n, x in (
+        ("W_max_hat", W_max_hat), ("W_max", W_max), ("W_pi_hat", W_pi_hat), ("W_pi", W_pi))]
+    try:
+        arrs = np.broadcast_arrays(*(x for _, x in named))
+    except ValueError:
+        raise ValueError("W_max_hat, W_max, W_pi_hat, W_pi: shapes "
+                         f"{[x.shape for _, x in named]} do not broadcast") from None
     eta = np.ones(arrs[0].shape)
     with np.errstate(divide="ignore", invalid="ignore"):
         for est, act in ((arrs[0], arrs[1]), (arrs[2], arrs[3])):
@@ -854,6 +861,23 @@ def eta_of_plpr(result: dict, audit: dict, W_star_tasks) -> dict:
     return out
 
 
+def theorem3_arrays(held: dict, W_star_held, deltas) -> dict:
+    """Eq. 8 on every held-out run of :func:`prq_held_out`, arrays [delta, ...]:
+    ``eta`` (each run's own Eq. 7 confidence, theta K = ``episodes``; NaN -> 0),
+    ``bound`` = eta delta W*, ``bound_eta1`` = delta W*, ``holds``, ``holds_eta1``."""
+    eta = np.nan_to_num(proper_execution(held["W_max_hat"], held["W_max_learn"],
+                                         held["W_pi_hat"], held["W_pi"]))
+    Ws = np.broadcast_to(np.asarray(W_star_held, dtype=float)[None, None, :, None], eta.shape)
+    out = {k: np.zeros(eta.shape, dtype=bool if k.startswith("holds") else float)
+           for k in ("bound", "bound_eta1", "holds", "holds_eta1")}
+    out["eta"] = eta
+    for d, delta in enumerate(deltas):
+        out["bound"][d], out["holds"][d] = theorem3_bound(held["W_omega"][d], eta[d], delta, Ws[d])
+        out["bound_eta1"][d], out["holds_eta1"][d] = theorem3_bound(
+            held["W_omega"][d], np.ones_like(eta[d]), delta, Ws[d])
+    return out
+
+
 def theorem_checks(result: dict, audit: dict, held: dict, W, W_star, n_tasks: int,
                    z: float = 2.0, se=None, tol: float = 0.05) -> tuple[dict, dict]:
     """Everything C14 and C15 need, per delta of ``result`` (see
@@ -867,8 +891,7 @@ def theorem_checks(result: dict, audit: dict, held: dict, W, W_star, n_tasks: in
     W = np.asarray(W, dtype=float)
     W_star = np.asarray(W_star, dtype=float)
     eta = eta_of_plpr(result, audit, W_star[:n_tasks])
-    eta_h = proper_execution(held["W_max_hat"], held["W_max_learn"], held["W_pi_hat"], held["W_pi"])
-    Wh_star = W_star[n_tasks:][None, None, :, None]
+    t3 = theorem3_arrays(held, W_star[n_tasks:], result["deltas"])
     c14, c15 = {}, {}
     for d, delta in enumerate(result["deltas"]):
         delta = float(delta)
@@ -896,13 +919,11 @@ def theorem_checks(result: dict, audit: dict, held: dict, W, W_star, n_tasks: in
                       "uncovered_mean": float(np.mean([len(c.uncovered) for c in checks])),
                       "tasks_outside_mean": float(np.mean([c.n_tasks_outside for c in checks])),
                       "theorem2": t2}
-        e = np.nan_to_num(eta_h[d], nan=0.0)
-        bound, ok = theorem3_bound(held["W_omega"][d], e, delta, np.broadcast_to(Wh_star[0], e.shape))
-        _, ok1 = theorem3_bound(held["W_omega"][d], np.ones_like(e), delta,
-                                np.broadcast_to(Wh_star[0], e.shape))
         premise = bool(frac == 1.0 and cond["i"]["holds"])
-        c15[delta] = {"fraction": float(ok.mean()), "fraction_eta1": float(ok1.mean()),
-                      "eta_median": float(np.median(e)), "premise": premise,
+        c15[delta] = {"fraction": float(t3["holds"][d].mean()),
+                      "fraction_eta1": float(t3["holds_eta1"][d].mean()),
+                      "eta_median": float(np.median(t3["eta"][d])), "premise": premise,
                       "W_omega_mean": float(held["W_omega"][d].mean()),
-                      "bound_mean": float(bound.mean()), "bound_eta1_mean": float(delta * Wh_star.mean())}
+                      "bound_mean": float(t3["bound"][d].mean()),
+                      "bound_eta1_mean": float(t3["bound_eta1"][d].mean())}
     return c14, c15

@@ -141,7 +141,7 @@ def test_theorem1_conditions_on_hand_made_numbers():
     (lambda: theory.is_basis_library(np.ones((2, 3)), np.ones(3), 0.5, [0, 5]), "own"),
     (lambda: theory.is_basis_library(np.ones((2, 3)), np.ones(3), 0.5, [0, 1], se=np.ones(3)), "se"),
     (lambda: theory.proper_execution(-0.1, 0.2, 0.4, 0.4), "W_max_hat"),
-    (lambda: theory.proper_execution([0.1, 0.2], [0.1, 0.2, 0.3], 0.4, 0.4), "shape"),
+    (lambda: theory.proper_execution([0.1, 0.2], [0.1, 0.2, 0.3], 0.4, 0.4), "W_max_hat, W_max"),
     (lambda: theory.reuse_distance(np.ones((2, 3)), np.ones(2)), "W_own"),
     (lambda: theory.asymmetry(np.ones((2, 3))), "D"),
     (lambda: theory.similarity_asymmetry(np.ones((2, 2)), np.ones(3), 0.5), "W_star"),
