@@ -147,16 +147,24 @@ def mean_ci(x: np.ndarray, axis: int = 0, level: float = 0.95):
 
 
 # ---------------------------------------------------------------- files
-def engine_hash() -> str:
-    """A hash of the kernels' source: results change when the engine does."""
+def code_hash() -> str:
+    """A hash of the package's source (every module and the map): a cached
+    result is reused only by the code that computed it."""
     from pathlib import Path as _P
 
-    return hashlib.sha256((_P(__file__).parent / "kernels.py").read_bytes()).hexdigest()[:12]
+    h = hashlib.sha256()
+    pkg = _P(__file__).parent
+    for f in sorted(pkg.glob("*.py")) + [pkg / "office.txt"]:
+        h.update(f.name.encode() + b"\0" + f.read_bytes())
+    return h.hexdigest()[:12]
+
+
+_CODE_HASH = code_hash()
 
 
 def params_key(params: dict) -> str:
-    """A short hash of the parameters, the package version and the engine's source."""
-    blob = json.dumps({"version": __version__, "engine": engine_hash(), "params": params},
+    """A short hash of the parameters, the package version and its source code."""
+    blob = json.dumps({"version": __version__, "code": _CODE_HASH, "params": params},
                       sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 

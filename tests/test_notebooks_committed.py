@@ -107,7 +107,8 @@ def notebook_problems(nb) -> list[str]:
 
 # ---------------------------------------------------------------- the checker itself
 def _notebook(params_src="runs = 10\nepisodes = 2000\nhorizon = 100\nalpha = 0.05\n"
-                         "gamma = 0.95\nseed = 2013\n", tag="parameters", executed=True):
+                         "gamma = 0.95\nseed = 2013\nband = 'std'\n", tag="parameters",
+              executed=True):
     nb = nbformat.v4.new_notebook()
     p = nbformat.v4.new_code_cell(params_src, metadata={"tags": [tag]})
     body = nbformat.v4.new_code_cell("print(runs * 2)")
@@ -122,7 +123,7 @@ def test_checker_accepts_an_executed_notebook_with_literal_parameters():
     assert notebook_problems(_notebook()) == []
     # comments, negative numbers, tuples, strings and annotations are literals too
     src = "# the paper's settings\nruns = 10\nepisodes: int = 2000\nhorizon = 100\n" \
-          "alpha = 5e-2\ngamma = 0.95\nseed = 2013\ndelta = -0.1\ngoal = (18, 1)\nname = 'omega'\n"
+          "alpha = 5e-2\ngamma = 0.95\nseed = 2013\ndelta = -0.1\ngoal = (18, 1)\nband = 'ci'\n"
     assert notebook_problems(_notebook(src)) == []
 
 
@@ -133,7 +134,7 @@ def test_checker_accepts_an_executed_notebook_with_literal_parameters():
                "gamma = 0.95\nseed = 2013\n"), "non-literal"),
     (_notebook("import numpy as np\nruns = 10\n"), "not an assignment"),
     (_notebook("runs = 10\nprint(runs)\n"), "not an assignment"),
-    (_notebook("runs = 10\nepisodes = 2000\n"), "does not set alpha, gamma, horizon, seed"),
+    (_notebook("runs = 10\nepisodes = 2000\n"), "does not set alpha, band, gamma, horizon, seed"),
     (_notebook("runs = 10\nq.alpha = 1\n"), "other than a name"),
     (_notebook("runs = = 1\n"), "not valid Python"),
 ])

@@ -1,9 +1,13 @@
 """Test set-up: figures, claims and caches go to a temporary folder, so the
-suite never overwrites the committed figures; kernels run on both cores."""
+suite (the notebooks under nbval included) never overwrites the committed
+figures nor reuses the developer's cache."""
+import atexit
 import os
+import shutil
 import tempfile
 
 _TMP = tempfile.mkdtemp(prefix="prlib-test-")
+atexit.register(shutil.rmtree, _TMP, ignore_errors=True)
 os.environ.setdefault("PRLIB_OUTPUT", os.path.join(_TMP, "figures"))
 os.environ.setdefault("PRLIB_CACHE", os.path.join(_TMP, "cache"))
 os.environ.setdefault("PRLIB_PROGRESS", "0")
