@@ -173,15 +173,11 @@ def policy_gains(policies, states, seeds, p: PLPRParams, domain: Domain = OFFICE
     seed (one kernel call).  It evaluates exactly the int8 policy that Eq. 6
     would store (arg max of Q, first action on ties), not Q with random
     tie-breaking as :func:`prlib.reuse.greedy_gain` does."""
-    from .exploration import QParams, as_strategy, learn
+    from .reuse import follow_policies
 
     policies = np.asarray(policies, np.int8)
-    q = QParams(alpha=0.0, gamma=p.gamma, episodes=p.eval_episodes, horizon=p.horizon)
-    # psi = nu = 1: the past policy acts at every step; the rule is never consulted.
-    r = learn(np.asarray(states), np.asarray(seeds, np.uint64), as_strategy("random"), q,
-              domain=domain, library=policies, past_index=np.arange(len(policies)),
-              psi=1.0, nu=1.0, n_threads=n_threads)
-    return r.W
+    return follow_policies(policies, np.arange(len(policies)), states, seeds, p.eval_episodes,
+                           p.horizon, p.gamma, domain, n_threads).mean(axis=1)
 
 
 def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, p: PLPRParams,

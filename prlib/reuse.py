@@ -11,7 +11,7 @@ from dataclasses import asdict
 import numpy as np
 
 from . import kernels
-from .domain import Domain, Task, as_task
+from .domain import OFFICE, Domain, Task, as_task
 from .exploration import (QParams, Strategy, check_goals, egreedy_strategy, greedy_strategy,
                           learn, threads)
 from .results import LearningResult, check_float, check_int, run_seeds
@@ -173,6 +173,28 @@ def most_useful_policy(library, task: Task | str, **kwargs) -> tuple[int, np.nda
     return int(np.argmax(W)), W
 
 
+def follow_policies(policies, past_index, goal_states, seeds, episodes: int, horizon: int = 100,
+                    gamma: float = 0.95, domain: Domain | None = None,
+                    n_threads: int | None = None, chunk: int = 4096) -> np.ndarray:
+    """Run r follows the fixed policy ``policies[past_index[r]]`` on goal state
+    ``goal_states[r]`` for ``episodes`` episodes, without learning: pi-reuse
+    with psi = nu = 1 (the past policy acts at every step) and alpha = 0.
+    Returns the per-episode gains (runs x episodes).  Runs go to the kernel
+    ``chunk`` at a time, so the Q tables they carry stay small."""
+    d = domain or OFFICE
+    q = QParams(alpha=0.0, gamma=gamma, episodes=episodes, horizon=horizon)
+    past_index = np.asarray(past_index, dtype=np.int64)
+    goal_states = np.asarray(goal_states, dtype=np.int64)
+    seeds = np.asarray(seeds, dtype=np.uint64)
+    out = np.zeros((len(seeds), q.episodes))
+    for a in range(0, len(seeds), chunk):
+        b = a + chunk
+        out[a:b] = learn(goal_states[a:b], seeds[a:b], greedy_strategy(), q, domain=d,
+                         library=policies, past_index=past_index[a:b], psi=1.0, nu=1.0,
+                         n_threads=n_threads).gains
+    return out
+
+
 def evaluate_policies(policies, task: Task | str, runs: int = 10, episodes: int = 1000,
                       seed: int = 0, horizon: int = 100, gamma: float = 0.95,
                       domain: Domain | None = None, n_threads: int | None = None) -> dict:
@@ -186,11 +208,9 @@ def evaluate_policies(policies, task: Task | str, runs: int = 10, episodes: int 
         raise ValueError("policies: empty; nothing to evaluate")
     runs = check_int("runs", runs, 1)
     n = len(pols)
-    q = QParams(alpha=0.0, gamma=gamma, episodes=episodes, horizon=horizon)
-    res = learn(np.full(n * runs, t.state), run_seeds(seed, n * runs), greedy_strategy(), q,
-                domain=t.domain, library=pols, past_index=np.repeat(np.arange(n), runs),
-                psi=1.0, nu=1.0, n_threads=n_threads)
-    g = res.gains.reshape(n, runs * q.episodes)
+    g = follow_policies(pols, np.repeat(np.arange(n), runs), np.full(n * runs, t.state),
+                        run_seeds(seed, n * runs), episodes, horizon, gamma, t.domain,
+                        n_threads).reshape(n, -1)
     return {"gains": g, "mean": g.mean(axis=1), "se": g.std(axis=1, ddof=1) / np.sqrt(g.shape[1])}
 
 

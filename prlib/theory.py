@@ -34,6 +34,7 @@ from . import kernels
 from .domain import MOVES, OFFICE, Domain, as_task
 from .exploration import QParams, Strategy, learn
 from .results import check_float, check_int, run_seeds
+from .reuse import follow_policies
 
 #: Runs per kernel call when many (policy, task) pairs are estimated (bounds memory: Q per run).
 CHUNK = 4096
@@ -108,10 +109,10 @@ def policy_gain(policies, goals, episodes: int = 10000, runs: int = 10, seed: in
         raise ValueError(f"goals: {len(states)} goals for {len(policies)} policies")
     episodes = check_int("episodes", episodes, 2)
     runs = check_int("runs", runs, 1, episodes)
-    q = QParams(alpha=0.0, gamma=gamma, episodes=-(-episodes // runs), horizon=horizon)
     n = len(policies)
     idx = np.repeat(np.arange(n), runs)
-    g = _follow(policies, idx, states[idx], run_seeds(seed, n * runs), q, domain, 1.0, 1.0, n_threads)
+    g = follow_policies(policies, idx, states[idx], run_seeds(seed, n * runs), -(-episodes // runs),
+                        horizon, gamma, domain, n_threads, chunk=CHUNK)
     return _mean_se(g.reshape(n, -1))
 
 

@@ -62,7 +62,8 @@ def test_killed_reproduce_resumes(tmp_path):
     assert a.keys() == b.keys()
     for name in a:
         for k in a[name]:
-            assert np.array_equal(a[name][k], b[name][k], equal_nan=True), (name, k)
+            x, y = a[name][k], b[name][k]
+            assert np.array_equal(x, y, equal_nan=x.dtype.kind in "fc"), (name, k)
     claims_a = json.loads((run / "figures" / "claims.json").read_text())
     claims_b = json.loads((ref / "figures" / "claims.json").read_text())
     assert claims_a == claims_b and claims_a
