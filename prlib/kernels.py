@@ -27,6 +27,7 @@ from numba import njit, prange
 RANDOM, GREEDY, EGREEDY, BOLTZMANN = 0, 1, 2, 3
 RULE_NAMES = ("random", "greedy", "egreedy", "boltzmann")
 
+N_ACTIONS = 4  # N, E, S, W: a compile-time constant, so the action loops unroll
 NOISE = 0.2  # U(-0.2, 0.2) on both coordinates after every move (Sec. 6)
 DX = np.array([0.0, 1.0, 0.0, -1.0])  # N, E, S, W
 DY = np.array([-1.0, 0.0, 1.0, 0.0])
@@ -73,7 +74,7 @@ def greedy_action(Q, s, st):
     Q[s, a] rather than take a row view: measurably faster in the hot loop.)"""
     best = Q[s, 0]
     n_best = 1
-    for a in range(1, Q.shape[1]):
+    for a in range(1, N_ACTIONS):
         if Q[s, a] > best:
             best = Q[s, a]
             n_best = 1
@@ -82,7 +83,7 @@ def greedy_action(Q, s, st):
     pick = 0
     if n_best > 1:
         st, pick = randint(st, n_best)
-    for a in range(Q.shape[1]):
+    for a in range(N_ACTIONS):
         if Q[s, a] == best:
             if pick == 0:
                 return st, a
@@ -94,7 +95,7 @@ def greedy_action(Q, s, st):
 def boltzmann_action(Q, s, tau, st):
     """P(a) proportional to exp(tau Q(s, a)) (Sec. 6), shifted by max Q for stability."""
     q = Q[s]
-    n = q.shape[0]
+    n = N_ACTIONS
     best = q[0]
     for a in range(1, n):
         best = max(best, q[a])
@@ -119,10 +120,10 @@ def _select(Q, s, rule, eps, tau, st):
         st, u = uniform(st)
         if u < eps:
             return greedy_action(Q, s, st)
-        return randint(st, Q.shape[1])
+        return randint(st, N_ACTIONS)
     if rule == BOLTZMANN:
         return boltzmann_action(Q, s, tau, st)
-    return randint(st, Q.shape[1])
+    return randint(st, N_ACTIONS)
 
 
 @njit(inline="always")
@@ -215,7 +216,7 @@ def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
             Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * 1.0
             return st, gamma ** h, h + 1
         best = Q[s2, 0]
-        for b in range(1, Q.shape[1]):
+        for b in range(1, N_ACTIONS):
             best = max(best, Q[s2, b])
         Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * gamma * best
         s = s2

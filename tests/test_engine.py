@@ -412,3 +412,12 @@ def test_a_diagonal_move_does_not_cut_a_wall_corner():
     assert all(e == (1.1, 1.05) for e in ends)
     # the same move from (1.5, 0.5), with nothing in the way, always succeeds
     assert all(kernels.move(d.wall, 1.5, 0.5, 3, r) != (1.5, 0.5) for _ in range(200))
+
+
+def test_kernel_action_count_matches_the_domain():
+    """The kernels unroll their action loops over the constant N_ACTIONS: it must be
+    the domain's action set (N, E, S, W) and the length of the move tables."""
+    from prlib import domain
+
+    assert kernels.N_ACTIONS == len(domain.ACTIONS) == len(domain.MOVES) == len(kernels.DX)
+    assert [(int(dx), int(dy)) for dx, dy in zip(kernels.DX, kernels.DY)] == list(domain.MOVES)
