@@ -145,7 +145,7 @@ def main(argv=None) -> int:
           f"{EPISODES} episodes; Python row 1 run x {args.python_episodes} episodes; "
           f"best of {args.repeat}\n")
 
-    rates, gains = {}, {}
+    rates = {}
     for name, fn in impls:
         rates[name], steps = steps_per_second(fn, args.repeat)
         print(f"  {name:<26} {rates[name] / 1e6:8.2f} M steps/s   ({steps:,} steps per call)",

@@ -235,7 +235,7 @@ def fig5_reuse_gain_and_probabilities(W_trace, P_trace, labels, greedy_gain: dic
     fig, (a, b) = plt.subplots(1, 2, figsize=(12, 4.3))
     colors = sns.color_palette("colorblind", len(labels))
     for j, lab in enumerate(labels):
-        band(a, x, W[:, :, j], label=f"W({lab})" if j else f"W_Ω (Table 2: running mean)",
+        band(a, x, W[:, :, j], label=f"W({lab})" if j else "W_Ω (Table 2: running mean)",
              color=colors[j])
         band(b, x, P[:, :, j], label=f"P({lab})", color=colors[j])
     if greedy_gain:

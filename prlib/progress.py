@@ -16,8 +16,13 @@ def enabled() -> bool:
     return sys.stderr.isatty()
 
 
-def progress(iterable=None, desc: str = "", total: int | None = None, **kw):
-    """``tqdm(iterable)`` when progress is enabled, else the iterable itself."""
+def progress(iterable=None, desc: str = "", total: int | None = None,
+             disable_below: int = 0, **kw):
+    """``tqdm(iterable)`` when progress is enabled (and the work has at least
+    ``disable_below`` steps), else the iterable itself, untouched."""
+    n = total if total is not None else (len(iterable) if hasattr(iterable, "__len__") else None)
+    if not enabled() or (n is not None and n < disable_below):
+        return iterable
     from tqdm.auto import tqdm
 
-    return tqdm(iterable, desc=desc, total=total, disable=not enabled(), leave=False, **kw)
+    return tqdm(iterable, desc=desc, total=n, leave=False, **kw)

@@ -173,26 +173,42 @@ def most_useful_policy(library, task: Task | str, **kwargs) -> tuple[int, np.nda
     return int(np.argmax(W)), W
 
 
+def reuse_runs(policies, past_index, goal_states, seeds, q: QParams, psi: float = 1.0,
+               nu: float = 0.95, domain: Domain | None = None, n_threads: int | None = None,
+               chunk: int = 4096) -> np.ndarray:
+    """Many independent pi-reuse runs (Table 1, epsilon = 1 - psi_h): run r
+    reuses ``policies[past_index[r]]`` on goal state ``goal_states[r]`` for
+    ``q.episodes`` episodes from Q = 0.  Returns the per-episode gains
+    (runs x episodes).  Runs go to the kernel ``chunk`` at a time, so the Q
+    tables they carry stay small; a progress bar counts the chunks."""
+    from .progress import progress
+
+    d = domain or OFFICE
+    psi, nu, _ = check_reuse_params(psi, nu)
+    past_index = np.asarray(past_index, dtype=np.int64)
+    goal_states = np.asarray(goal_states, dtype=np.int64)
+    seeds = np.asarray(seeds, dtype=np.uint64)
+    rule = Strategy("pi-reuse", kernels.EGREEDY)
+    out = np.zeros((len(seeds), q.episodes))
+    starts = range(0, len(seeds), chunk)
+    for a in progress(starts, desc="pi-reuse runs", disable_below=2):
+        b = a + chunk
+        out[a:b] = learn(goal_states[a:b], seeds[a:b], rule, q, domain=d, library=policies,
+                         past_index=past_index[a:b], psi=psi, nu=nu, eps_from_psi=True,
+                         n_threads=n_threads).gains
+    return out
+
+
 def follow_policies(policies, past_index, goal_states, seeds, episodes: int, horizon: int = 100,
                     gamma: float = 0.95, domain: Domain | None = None,
                     n_threads: int | None = None, chunk: int = 4096) -> np.ndarray:
     """Run r follows the fixed policy ``policies[past_index[r]]`` on goal state
     ``goal_states[r]`` for ``episodes`` episodes, without learning: pi-reuse
     with psi = nu = 1 (the past policy acts at every step) and alpha = 0.
-    Returns the per-episode gains (runs x episodes).  Runs go to the kernel
-    ``chunk`` at a time, so the Q tables they carry stay small."""
-    d = domain or OFFICE
+    Returns the per-episode gains (runs x episodes)."""
     q = QParams(alpha=0.0, gamma=gamma, episodes=episodes, horizon=horizon)
-    past_index = np.asarray(past_index, dtype=np.int64)
-    goal_states = np.asarray(goal_states, dtype=np.int64)
-    seeds = np.asarray(seeds, dtype=np.uint64)
-    out = np.zeros((len(seeds), q.episodes))
-    for a in range(0, len(seeds), chunk):
-        b = a + chunk
-        out[a:b] = learn(goal_states[a:b], seeds[a:b], greedy_strategy(), q, domain=d,
-                         library=policies, past_index=past_index[a:b], psi=1.0, nu=1.0,
-                         n_threads=n_threads).gains
-    return out
+    return reuse_runs(policies, past_index, goal_states, seeds, q, psi=1.0, nu=1.0,
+                      domain=domain, n_threads=n_threads, chunk=chunk)
 
 
 def evaluate_policies(policies, task: Task | str, runs: int = 10, episodes: int = 1000,

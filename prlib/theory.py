@@ -32,9 +32,9 @@ import numpy as np
 
 from . import kernels
 from .domain import MOVES, OFFICE, Domain, as_task
-from .exploration import QParams, Strategy, learn
+from .exploration import QParams
 from .results import check_float, check_int, run_seeds
-from .reuse import follow_policies
+from .reuse import follow_policies, reuse_runs
 
 #: Runs per kernel call when many (policy, task) pairs are estimated (bounds memory: Q per run).
 CHUNK = 4096
@@ -80,20 +80,6 @@ def _mean_se(gains: np.ndarray, axis: int = -1) -> tuple[np.ndarray, np.ndarray]
     n = gains.shape[axis]
     se = gains.std(axis=axis, ddof=1) / np.sqrt(n) if n > 1 else np.zeros(gains.shape[:-1])
     return gains.mean(axis=axis), se
-
-
-def _follow(policies, past_index, goal_states, seeds, q: QParams, domain: Domain,
-            psi: float, nu: float, n_threads=None):
-    """Kernel runs that reuse ``policies[past_index[r]]`` on ``goal_states[r]``, in chunks."""
-    rule = Strategy("pi-reuse", kernels.EGREEDY)
-    out = np.zeros((len(seeds), q.episodes))
-    for a in range(0, len(seeds), CHUNK):
-        b = min(a + CHUNK, len(seeds))
-        r = learn(goal_states[a:b], seeds[a:b], rule, q, domain=domain, library=policies,
-                  past_index=past_index[a:b], psi=psi, nu=nu, eps_from_psi=True,
-                  n_threads=n_threads)
-        out[a:b] = r.gains
-    return out
 
 
 # ----------------------------------------------------------------- W* (Definition 6)
@@ -377,12 +363,14 @@ def reuse_gains(policies, rows, goals, samples: int = 100, K: int = 1, psi: floa
     n = len(rows)
     if K == 1:
         q = QParams(alpha=0.0, gamma=gamma, episodes=samples, horizon=horizon)
-        g = _follow(policies, rows, states, run_seeds(seed, max(n, 1))[:n], q, domain, psi, nu, n_threads)
+        g = reuse_runs(policies, rows, states, run_seeds(seed, max(n, 1))[:n], q, psi, nu, domain,
+                       n_threads, chunk=CHUNK)
         return _mean_se(g)
     q = QParams(alpha=alpha, gamma=gamma, episodes=K, horizon=horizon)
     idx = np.repeat(np.arange(n), samples)
-    g = _follow(policies, rows[idx], states[idx], run_seeds(seed, max(n * samples, 1))[:n * samples],
-                q, domain, psi, nu, n_threads)
+    g = reuse_runs(policies, rows[idx], states[idx],
+                   run_seeds(seed, max(n * samples, 1))[:n * samples], q, psi, nu, domain,
+                   n_threads, chunk=CHUNK)
     W = g.mean(axis=1).reshape(n, samples)
     if samples == 1:
         return W[:, 0], np.full(n, np.nan)
