@@ -349,6 +349,7 @@ def run_scratch(tasks, strategies=("random", "1-greedy", "egreedy", "boltzmann")
     """
     from .domain import as_task
     from .exploration import as_strategy, learn
+    from .progress import progress
 
     p = params or PLPRParams()
     tasks = [as_task(t) for t in tasks]
@@ -357,7 +358,7 @@ def run_scratch(tasks, strategies=("random", "1-greedy", "egreedy", "boltzmann")
     order = task_orders(nt, executions, seed)
     states = np.array([tasks[i].state for i in order.ravel()])
     gain = np.zeros((len(strategies), executions, nt))
-    for si, s in enumerate(strategies):
+    for si, s in progress(list(enumerate(strategies)), desc="from scratch"):
         # key 2 + si: streams apart from every delta's (delta keys are in [0, 1]).
         seeds = np.array([_sequence_seed(seed, e, 2.0 + si, t)
                           for e in range(executions) for t in range(nt)], dtype=np.uint64)
