@@ -1,5 +1,7 @@
 """Result files, seeds, validation helpers and the experiment cache."""
+import io
 import json
+import os
 import warnings
 
 import numpy as np
@@ -62,14 +64,30 @@ def test_npz_refuses_corrupt_file(tmp_path):
         results.load_npz(p)
 
 
-def test_failed_write_keeps_old_file(tmp_path):
+def test_failed_write_keeps_old_file(tmp_path, monkeypatch):
     p = results.save_npz(tmp_path / "r.npz", {"a": np.ones(3)}, {})
-    with pytest.raises(ValueError):
-        results.save_npz(p, {"__meta__": np.zeros(1)}, {})
-    with pytest.raises(TypeError):
-        results.save_json(tmp_path / "r.npz", {"x": object()})
+    old_bytes = p.read_bytes()
+    real_savez = np.savez
+    calls = []
+
+    def savez_dies_half_way(f, **arrays):
+        # write the first half of a real archive into the temporary file, then fail
+        buf = io.BytesIO()
+        real_savez(buf, **arrays)
+        data = buf.getvalue()
+        f.write(data[: len(data) // 2])
+        f.flush()
+        calls.append(len(data))
+        raise OSError("disk full (simulated)")
+
+    monkeypatch.setattr(np, "savez", savez_dies_half_way)
+    with pytest.raises(OSError, match="simulated"):
+        results.save_npz(p, {"a": np.zeros(1000)}, {"K": 1})
+    monkeypatch.undo()
+    assert calls, "save_npz did not write through np.savez"
+    assert p.read_bytes() == old_bytes
     assert np.array_equal(results.load_npz(p)[0]["a"], np.ones(3))
-    assert not list(tmp_path.glob(".*tmp"))
+    assert sorted(os.listdir(tmp_path)) == ["r.npz"]  # no temporary file left behind
 
 
 def test_cached_computes_once_and_recomputes_corrupt(tmp_path, monkeypatch):
@@ -94,10 +112,19 @@ def test_cached_computes_once_and_recomputes_corrupt(tmp_path, monkeypatch):
     assert any("recomputing" in str(x.message) for x in w)
 
 
-def test_params_key_depends_on_version_and_params():
-    assert results.params_key({"a": 1}) == results.params_key({"a": 1})
-    assert results.params_key({"a": 1}) != results.params_key({"a": 2})
-    assert __version__
+def test_params_key_depends_on_version_and_params(monkeypatch):
+    key = results.params_key({"a": 1})
+    assert len(key) == 16 and key == results.params_key({"a": 1})
+    assert key != results.params_key({"a": 2})
+    assert key != results.params_key({"b": 1})
+    monkeypatch.setattr(results, "__version__", __version__ + ".other")
+    other_version = results.params_key({"a": 1})
+    assert other_version != key
+    monkeypatch.setattr(results, "_CODE_HASH", "0" * 12)
+    other_code = results.params_key({"a": 1})
+    assert other_code not in (key, other_version)
+    monkeypatch.undo()
+    assert results.params_key({"a": 1}) == key
 
 
 def test_smooth_and_mean_ci():
