@@ -177,9 +177,12 @@ class Task:
 
     def __post_init__(self):
         try:
-            x, y = (int(v) for v in self.goal)
+            x, y = self.goal
+            if float(x) != int(x) or float(y) != int(y) or isinstance(x, bool) or isinstance(y, bool):
+                raise TypeError
+            x, y = int(x), int(y)
         except (TypeError, ValueError):
-            raise ValueError(f"goal: expected a cell (x, y), got {self.goal!r}") from None
+            raise ValueError(f"goal: expected a cell (x, y) of two integers, got {self.goal!r}") from None
         d = self.domain
         if not (0 <= x < d.width and 0 <= y < d.height):
             raise ValueError(
@@ -204,23 +207,28 @@ class Task:
 OFFICE = office()
 
 
-def task(name: str) -> Task:
-    """A named task of Fig. 1: ``omega``, ``omega1`` ... ``omega5``."""
+def task(name: str, domain: Domain | None = None) -> Task:
+    """A named task of Fig. 1: ``omega``, ``omega1`` ... ``omega5`` (goal cells
+    of the office; on another ``domain`` they must be free cells there too)."""
     key = str(name).lower().replace("ω", "omega").replace("_", "")
     if key not in NAMED_GOALS:
         raise ValueError(
             f"task: unknown task name {name!r}; known tasks are {', '.join(NAMED_GOALS)}"
         )
-    return Task(NAMED_GOALS[key], name=key)
+    return Task(NAMED_GOALS[key], name=key, domain=domain or OFFICE)
 
 
 def as_task(t: "Task | str | tuple[int, int]", domain: Domain | None = None) -> Task:
-    """Accept a Task, a task name or a goal cell."""
+    """Accept a Task, a task name or a goal cell (on ``domain``, default the office)."""
     if isinstance(t, Task):
         return t
     if isinstance(t, str):
-        return task(t)
-    return Task(tuple(t), domain=domain or OFFICE)
+        return task(t, domain)
+    try:
+        cell = tuple(t)
+    except TypeError:
+        raise ValueError(f"task: expected a Task, a task name or a goal cell (x, y), got {t!r}") from None
+    return Task(cell, domain=domain or OFFICE)
 
 
 def task_distribution(n: int = 50, seed: int = 2013, domain: Domain | None = None,
@@ -232,9 +240,12 @@ def task_distribution(n: int = 50, seed: int = 2013, domain: Domain | None = Non
     without replacement inside each room.  The paper does not list its 50
     cells, so this is our reading (NOTES.md), reproducible from ``seed``.
     """
+    from .results import check_int
+
     d = domain or OFFICE
-    if n <= 0:
-        raise ValueError(f"n: the number of tasks must be >= 1, got {n}")
+    n = check_int("n", n, 1)
+    min_per_room = check_int("min_per_room", min_per_room, 0)
+    seed = check_int("seed", seed, 0)
     cells_per_room = [d.room_cells(r) for r in range(d.n_rooms)]
     capacity = sum(len(c) for c in cells_per_room)
     if n > capacity:

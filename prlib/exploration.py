@@ -143,8 +143,8 @@ def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
     ``past_index[r] >= 0`` (Table 1).  ``Q0`` (runs x S x A) warm-starts Q.
     """
     goals = check_goals(goals, domain)
-    seeds = np.ascontiguousarray(seeds, dtype=np.uint64)
-    runs = seeds.shape[0]
+    seeds = np.ascontiguousarray(seeds, dtype=np.uint64).reshape(-1)
+    runs = check_int("runs (len(seeds))", seeds.shape[0], 1)
     if goals.shape != (runs,):
         raise ValueError(f"goals: expected one goal per run ({runs}), got shape {goals.shape}")
     S, A = domain.n_states, domain.n_actions

@@ -22,6 +22,13 @@ from .results import ResultFileError, check_float, check_int, load_npz, save_npz
 W_OMEGA_READINGS = ("running", "greedy")
 
 
+def _goal_cell(goal, domain: Domain) -> tuple[int, int]:
+    """A goal as a validated free cell of ``domain`` (a Task's rules)."""
+    from .domain import Task
+
+    return Task(tuple(goal), domain=domain).goal
+
+
 class PolicyLibrary:
     """A set of policies Pi_1 .. Pi_n, each with the goal cell of the task it solves.
 
@@ -39,11 +46,12 @@ class PolicyLibrary:
             raise ValueError(
                 f"policies: expected shape (n, {S}) for a {domain.width}x{domain.height} domain, "
                 f"got shape {policies.shape}")
-        if policies.size and (policies.min() < 0 or policies.max() >= domain.n_actions):
+        if policies.size and (not np.issubdtype(policies.dtype, np.integer)
+                              or policies.min() < 0 or policies.max() >= domain.n_actions):
             raise ValueError(f"policies: actions must be integers in [0, {domain.n_actions - 1}]")
         self.policies = policies.astype(np.int8)
-        self.goals = (np.zeros((0, 2), np.int64) if goals is None
-                      else np.asarray(goals, np.int64).reshape(-1, 2))
+        goals = [] if goals is None else list(np.asarray(goals).reshape(-1, 2))
+        self.goals = np.array([_goal_cell(g, domain) for g in goals], np.int64).reshape(-1, 2)
         if len(self.policies) != len(self.goals):
             raise ValueError(f"goals: {len(self.goals)} goals for {len(self.policies)} policies")
 
@@ -51,8 +59,9 @@ class PolicyLibrary:
         from .reuse import check_policy
 
         p = check_policy("policy", policy, self.domain)
+        g = _goal_cell(goal, self.domain)
         self.policies = np.vstack([self.policies, p[None, :]])
-        self.goals = np.vstack([self.goals, np.asarray(goal, np.int64).reshape(1, 2)])
+        self.goals = np.vstack([self.goals, np.array(g, np.int64).reshape(1, 2)])
         return self
 
     def __len__(self) -> int:
@@ -78,6 +87,9 @@ class PolicyLibrary:
     def load(cls, path: str | Path, domain: Domain = OFFICE) -> "PolicyLibrary":
         """Read a library written by :meth:`save`; refuse one of another domain."""
         arrays, _ = load_npz(path)
+        missing = {"policies", "goals", "shape"} - set(arrays)
+        if missing:
+            raise ResultFileError(f"{path}: not a policy library (no {', '.join(sorted(missing))})")
         shape = tuple(int(v) for v in arrays["shape"])
         if shape != tuple(domain.shape):
             raise ResultFileError(
@@ -202,7 +214,9 @@ def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, p: PLPRParam
             raise ValueError(f"libraries[{i}]: a library of a {lib.domain.width}x"
                              f"{lib.domain.height} domain; the tasks' domain is "
                              f"{domain.width}x{domain.height}")
-    goals = np.asarray(goals, dtype=np.int64).reshape(n, 2)
+    if n == 0:
+        raise ValueError("libraries: need at least one sequence")
+    goals = np.array([_goal_cell(g, domain) for g in np.asarray(goals).reshape(n, 2)], np.int64)
     deltas = np.asarray(deltas, dtype=float).reshape(n)
     plpr_update(0.0, 0.0, deltas)  # validates delta
     seeds = np.asarray(seeds, dtype=np.uint64).reshape(n)
@@ -355,6 +369,8 @@ def run_scratch(tasks, strategies=("random", "1-greedy", "egreedy", "boltzmann")
     tasks = [as_task(t) for t in tasks]
     executions = check_int("executions", executions, 1)
     nt = len(tasks)
+    if nt == 0 or len(strategies) == 0:
+        raise ValueError("tasks, strategies: need at least one task and one strategy")
     order = task_orders(nt, executions, seed)
     states = np.array([tasks[i].state for i in order.ravel()])
     gain = np.zeros((len(strategies), executions, nt))

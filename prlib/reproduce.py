@@ -6,7 +6,6 @@ interrupted run resumes where it stopped.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import sys
@@ -64,6 +63,11 @@ def main(argv=None) -> int:
     import papermill as pm
 
     params = load_params(args.params)
+    paper = Path(args.params).resolve() == (ROOT / "params" / "paper.yaml").resolve()
+    if args.output is None and not paper:
+        # Only the paper's settings may rewrite the committed figures and notebooks.
+        args.output = str(ROOT / "build" / Path(args.params).stem)
+        print(f"[reproduce] {Path(args.params).name} is not params/paper.yaml: writing to {args.output}")
     out_nb = None
     if args.output:
         out = Path(args.output).resolve()
@@ -73,8 +77,9 @@ def main(argv=None) -> int:
     os.environ["PAPERMILL_EXECUTION"] = "1"  # no tqdm bars inside the notebooks
     show_progress = os.environ.get("CI", "").lower() not in ("1", "true") and sys.stderr.isatty()
 
-    from .claims import merge, show
+    from .claims import merge, sections_dir, show
     from .paths import figures_dir
+    from .results import save_json
 
     timings = {}
     t_all = time.perf_counter()
@@ -82,17 +87,24 @@ def main(argv=None) -> int:
         if args.only and not any(nb.name.startswith(o) for o in args.only):
             continue
         target = (out_nb / nb.name) if out_nb else nb
+        # A section left by an earlier run must not outlive a failure of this one.
+        (sections_dir() / f"{nb.name[:2]}.json").unlink(missing_ok=True)
         print(f"[reproduce] {nb.name} ...", flush=True)
         t0 = time.perf_counter()
-        pm.execute_notebook(str(nb), str(target), parameters=params, kernel_name="python3",
-                            cwd=str(ROOT), progress_bar=show_progress, log_output=False)
+        tmp = target.with_name(f".{target.stem}.running.ipynb")
+        try:
+            pm.execute_notebook(str(nb), str(tmp), parameters=params, kernel_name="python3",
+                                cwd=str(ROOT), progress_bar=show_progress, log_output=False)
+            os.replace(tmp, target)  # the executed notebook replaces the old one whole
+        finally:
+            tmp.unlink(missing_ok=True)
         timings[nb.stem] = round(time.perf_counter() - t0, 2)
         print(f"[reproduce] {nb.name}: {timings[nb.stem]:.1f} s", flush=True)
     timings["total"] = round(time.perf_counter() - t_all, 2)
     records = merge()
-    (figures_dir() / "timings.json").write_text(json.dumps(
-        {"params": Path(args.params).name, "seconds": timings}, indent=2) + "\n")
-    if not args.output and Path(args.params).resolve() == (ROOT / "params" / "paper.yaml").resolve():
+    if not args.only:
+        save_json(figures_dir() / "timings.json", {"params": Path(args.params).name, "seconds": timings})
+    if not args.output and paper:
         update_readme(records)
     show(records)
     print(f"[reproduce] total {timings['total']:.1f} s; claims: {figures_dir() / 'claims.json'}")

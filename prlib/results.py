@@ -97,23 +97,9 @@ class LearningResult:
         """The gain of each run, W = (1/K) sum_k gains (Eq. 1)."""
         return self.gains.mean(axis=1)
 
-    def curve(self, window: int = 1) -> tuple[np.ndarray, np.ndarray]:
-        """Mean and std over runs of the per-episode gain, smoothed by a
-        trailing moving average of ``window`` episodes."""
-        return mean_std(smooth(self.gains, window))
-
     def policies(self) -> np.ndarray:
         """The greedy policy of each run's Q (runs x states, int8)."""
         return greedy_policy(self.Q)
-
-    def arrays(self) -> dict:
-        return {"gains": self.gains, "steps": self.steps, "Q": self.Q, **self.extra}
-
-    @classmethod
-    def from_arrays(cls, arrays: dict, params: dict) -> "LearningResult":
-        a = dict(arrays)
-        return cls(a.pop("gains"), a.pop("steps"), a.pop("Q"), params=params, extra=a)
-
 
 def greedy_policy(Q: np.ndarray) -> np.ndarray:
     """arg max_a Q(s, a) over the last axis (first action on ties), as int8."""
@@ -164,8 +150,7 @@ _CODE_HASH = code_hash()
 
 def params_key(params: dict) -> str:
     """A short hash of the parameters, the package version and its source code."""
-    blob = json.dumps({"version": __version__, "code": _CODE_HASH, "params": params},
-                      sort_keys=True, default=str)
+    blob = _canonical({"version": __version__, "code": _CODE_HASH, "params": params})
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
 
 
@@ -187,8 +172,7 @@ def _atomic_write(path: Path, write) -> None:
 def save_npz(path: str | Path, arrays: dict, params: dict) -> Path:
     """Write arrays and their parameters to ``path`` atomically."""
     path = Path(path)
-    meta = json.dumps({"format": FORMAT, "version": __version__, "params": params},
-                      sort_keys=True, default=str)
+    meta = _canonical({"format": FORMAT, "version": __version__, "params": params})
     payload = {k: np.asarray(v) for k, v in arrays.items()}
     if "__meta__" in payload:
         raise ValueError("arrays: the name '__meta__' is reserved")
@@ -223,16 +207,38 @@ def load_npz(path: str | Path, params: dict | None = None) -> tuple[dict, dict]:
         )
     stored = meta.get("params", {})
     if params is not None:
-        want = json.loads(json.dumps(params, sort_keys=True, default=str))
+        want = json.loads(_canonical(params))
         if stored != want:
             diff = sorted(k for k in set(stored) | set(want) if stored.get(k) != want.get(k))
             raise ResultFileError(f"{path}: computed with other parameters (differ in: {', '.join(diff)})")
     return arrays, stored
 
 
+def _canonical(params) -> str:
+    """Parameters as canonical JSON: numpy scalars and arrays as plain numbers
+    and lists, keys sorted; anything else not JSON raises a ValueError (a
+    ``str()`` fallback could truncate arrays or hide memory addresses)."""
+    try:
+        return json.dumps(params, sort_keys=True, default=_json_default, allow_nan=True)
+    except TypeError as exc:
+        raise ValueError(f"params: {exc}; pass numbers, strings, lists or dicts") from None
+
+
+def _nan_to_none(o):
+    if isinstance(o, float) and not np.isfinite(o):
+        return None
+    if isinstance(o, dict):
+        return {k: _nan_to_none(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_nan_to_none(v) for v in o]
+    return o
+
+
 def save_json(path: str | Path, obj) -> Path:
+    """Write ``obj`` as JSON atomically; NaN and infinities become null (valid JSON)."""
     path = Path(path)
-    text = json.dumps(obj, indent=2, sort_keys=False, default=_json_default) + "\n"
+    plain = json.loads(json.dumps(obj, default=_json_default))
+    text = json.dumps(_nan_to_none(plain), indent=2, sort_keys=False, allow_nan=False) + "\n"
     _atomic_write(path, lambda f: f.write(text.encode()))
     return path
 

@@ -264,8 +264,8 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
     psi, nu, _ = check_reuse_params(psi, nu)
     tau0 = check_float("tau0", tau0, 0.0)
     dtau = check_float("dtau", dtau, 0.0)
-    seeds = np.ascontiguousarray(seeds, dtype=np.uint64)
-    runs = seeds.shape[0]
+    seeds = np.ascontiguousarray(seeds, dtype=np.uint64).reshape(-1)
+    runs = check_int("runs (len(seeds))", seeds.shape[0], 1)
     goals = check_goals(goals, d)
     if goals.shape != (runs,):
         raise ValueError(f"goals: expected one goal state per run ({runs}), got shape {goals.shape}")

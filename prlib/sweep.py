@@ -71,7 +71,9 @@ def _plain(o):
         return o.item()
     if isinstance(o, np.ndarray):
         return o.tolist()
-    return repr(o)
+    # repr() could hold a memory address, and so differ between workers
+    raise TypeError(f"seed_of: cannot derive a seed from a {type(o).__name__}; pass numbers, "
+                    "strings, lists, dicts or numpy arrays, or give the call its own seed")
 
 
 def sweep(func: Callable, grid: Sequence[Mapping], n_jobs: int | None = None,

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from prlib import domain
-from prlib.domain import OFFICE, Domain, Task, parse_map, task, task_distribution
+from prlib.domain import OFFICE, Domain, Task, as_task, parse_map, task, task_distribution
 
 #: The grid of ../shared/paper/office_map.txt, row 0 on top.
 OFFICE_ROWS = """\
@@ -203,3 +203,24 @@ def test_task_distribution_is_reproducible():
 def test_task_distribution_bad_n(n):
     with pytest.raises(ValueError, match=r"^n:"):
         task_distribution(n)
+
+
+@pytest.mark.parametrize("goal", [(18.7, 1.9), (18.5, 1), ("a", 1), (True, 1), (1,), None])
+def test_task_goal_must_be_two_integers(goal):
+    with pytest.raises(ValueError, match=r"^goal: expected a cell"):
+        Task(goal)
+
+
+def test_named_task_on_another_domain_is_checked_there():
+    small = Domain.from_text("rrr")
+    with pytest.raises(ValueError, match="off the map"):
+        as_task("omega", small)
+    assert as_task("omega").goal == (18, 1)
+
+
+@pytest.mark.parametrize("kw, name", [(dict(n=2.5), "n"), (dict(n="a"), "n"), (dict(n=0), "n"),
+                                      (dict(n=5, min_per_room=-1), "min_per_room"),
+                                      (dict(n=5, seed=-3), "seed")])
+def test_task_distribution_bad_input(kw, name):
+    with pytest.raises(ValueError, match=rf"^{name}:"):
+        task_distribution(**kw)

@@ -95,7 +95,7 @@ def test_W_max_is_over_library_policies_only(good):
     n = len(libs_spec)
     p = PLPRParams(episodes=400)
     seeds = run_seeds(5, n)
-    libraries = [PolicyLibrary(OFFICE, np.stack(s), [(0, 0)] * len(s)) for s in libs_spec]
+    libraries = [PolicyLibrary(OFFICE, np.stack(s), [(1, 1)] * len(s)) for s in libs_spec]
     out = plpr_step(libraries, [goal] * n, [1.0] * n, seeds, p)
     # the same PRQ runs, called directly
     m = max(len(s) for s in libs_spec)
@@ -303,3 +303,32 @@ def test_plpr_claim_rules_on_synthetic_results():
     # ... and a from-scratch strategy as good as delta = 0 fails it
     scratch3 = scratch_like({"random": 0.12, "1-greedy": 0.12, "egreedy": 0.16, "boltzmann": 0.12})
     assert check_plpr({"default": paper}, scratch3, {"default": rooms_like(12)})[3]["verdict"] == "not reproduced"
+
+
+@pytest.mark.parametrize("goal, match", [((0, 0), "wall"), ((99, 99), "off the map"),
+                                         ((1.5, 1), "two integers")])
+def test_library_goals_are_free_cells(goal, match):
+    with pytest.raises(ValueError, match=rf"^goal: .*{match}"):
+        PolicyLibrary(OFFICE, np.zeros((1, S), np.int8), [goal])
+    with pytest.raises(ValueError, match=rf"^goal: .*{match}"):
+        PolicyLibrary(OFFICE).add(np.zeros(S, np.int8), goal)
+
+
+def test_library_refuses_float_policies_and_foreign_files(tmp_path):
+    with pytest.raises(ValueError, match="^policies: actions must be integers"):
+        PolicyLibrary(OFFICE, np.full((1, S), 1.7), [(1, 1)])
+    from prlib.results import ResultFileError, save_npz
+
+    f = save_npz(tmp_path / "other.npz", {"gains": np.zeros(3)}, {})
+    with pytest.raises(ResultFileError, match="not a policy library"):
+        PolicyLibrary.load(f)
+
+
+def test_plpr_step_and_run_scratch_bad_input():
+    p = PLPRParams(episodes=5)
+    with pytest.raises(ValueError, match="^goal: cell \\(25, 1\\) is off the map"):
+        plpr_step([PolicyLibrary(OFFICE)], [(25, 1)], [0.5], run_seeds(1, 1), p)
+    with pytest.raises(ValueError, match="^libraries"):
+        plpr_step([], [], [], [], p)
+    with pytest.raises(ValueError, match="^tasks"):
+        run_scratch([], params=p)
