@@ -8,6 +8,7 @@ place, reward 1 at the goal, gain gamma**(h-1) for a goal reached on the h-th
 action, epsilon = probability of the greedy action.  Statistical checks use
 5-sigma binomial tolerances with fixed seeds.
 """
+import numba
 import numpy as np
 import pytest
 
@@ -295,6 +296,56 @@ def test_egreedy_schedule_starts_random_and_ends_greedy():
     assert np.all(eps1.gains == 0.0)  # fully greedy never leaves the start cell
 
 
+
+# One action, horizon 1, on TWO_CELLS: from a uniform point of the start cell
+# (1, 1) the goal (2, 1) is reached with probability 0.9**2 = 0.81 by E (test
+# above), 0.05**2 = 0.0025 by N or S (the noise must push both coordinates over
+# the cell's far edges: P(u + noise >= 1) = 0.05 each) and never by W.  So the
+# gain of a one-step episode tells (statistically) which action was taken.
+P_REACH = np.array([0.0025, 0.81, 0.0025, 0.0])
+
+
+def one_step_success(strategy, K, runs=4000, seed=21):
+    """Per-episode fraction of successful one-step episodes of ``runs`` runs on
+    TWO_CELLS with alpha = 0 and a fixed Q0 whose only greedy action is E."""
+    d, goal = TWO_CELLS, TWO_CELLS.state((2, 1))
+    Q0 = np.zeros((runs, d.n_states, 4))
+    Q0[:, d.state((1, 1)), E] = 1.0
+    res = learn(np.full(runs, goal), run_seeds(seed, runs), strategy,
+                QParams(episodes=K, horizon=1, alpha=0.0), domain=d, Q0=Q0)
+    assert np.array_equal(res.Q, Q0)  # alpha = 0: the greedy action stays E
+    assert set(np.unique(res.gains)) <= {0.0, 1.0} and np.all(res.steps == 1)
+    return (res.gains > 0).sum(axis=0), runs
+
+
+@pytest.mark.parametrize("eps0,deps", [(0.0, 0.5), (0.25, 0.25)])
+def test_egreedy_epsilon_grows_per_episode(eps0, deps):
+    """Strategy schedule (Sec. 6): in episode k, epsilon = min(eps0 + k deps, 1)
+    is the probability of the greedy action, so P(E) = eps + (1 - eps)/4 and
+    P(N) = P(S) = (1 - eps)/4: with (0, 0.5) episode 0 is uniform, episode 1
+    greedy half the time and episodes >= 2 always greedy."""
+    K = 5
+    reached, n = one_step_success(exploration.egreedy_strategy(eps0, deps), K)
+    for k in range(K):
+        eps = min(eps0 + k * deps, 1.0)
+        p_action = np.array([(1 - eps) / 4, eps + (1 - eps) / 4, (1 - eps) / 4, (1 - eps) / 4])
+        assert within_binomial(reached[k], n, p_action @ P_REACH), (k, eps, reached[k] / n)
+    if eps0 == 0.0:  # the schedule really moves: episode 0 random, episode 2 greedy
+        assert reached[0] < 0.3 * n and reached[2] > 0.75 * n
+
+
+@pytest.mark.parametrize("tau0,dtau", [(0.0, 1.0), (1.0, 0.5)])
+def test_boltzmann_tau_grows_per_episode(tau0, dtau):
+    """In episode k, tau = tau0 + k dtau; with Q(start) = (0, 1, 0, 0)
+    P(E) = e^tau / (e^tau + 3), each other action 1 / (e^tau + 3) (Sec. 6)."""
+    K = 4
+    reached, n = one_step_success(exploration.boltzmann_strategy(tau0, dtau), K)
+    for k in range(K):
+        tau = tau0 + k * dtau
+        p_action = np.array([1.0, np.exp(tau), 1.0, 1.0]) / (np.exp(tau) + 3)
+        assert within_binomial(reached[k], n, p_action @ P_REACH), (k, tau, reached[k] / n)
+
+
 # ------------------------------------------------------------------ determinism
 @pytest.mark.parametrize("strategy", list(exploration.STRATEGIES))
 def test_same_seed_same_arrays(strategy):
@@ -318,6 +369,7 @@ def test_runs_have_their_own_streams():
     assert np.array_equal(a.steps[:2], b.steps)  # a run does not depend on how many run
 
 
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
 @pytest.mark.parametrize("strategy", list(exploration.STRATEGIES))
 def test_one_thread_and_two_threads_are_identical(strategy):
     with threads(1):
