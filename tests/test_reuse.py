@@ -242,6 +242,76 @@ def test_determinism_same_seed_and_threads():
     assert np.array_equal(p[0].gains, p[1].gains) and np.array_equal(p[0].Q, p[1].Q)
 
 
+
+def within_binomial(k, n, p, sigmas=5.0):
+    return abs(k - n * p) <= sigmas * np.sqrt(n * p * (1 - p)) + 1e-9
+
+
+def two_cells_reach_probabilities(first_action=None, n=1_000_000, seed=0):
+    """P(each action reaches the goal (2, 1) of TWO_CELLS in one move), by Monte
+    Carlo of the paper's dynamics (Sec. 6), from a uniform point of the start
+    cell (1, 1), or from where ``first_action`` (one move from that point,
+    never reaching the goal) leaves the robot.  On this map the only free
+    cells are the start and its neighbour the goal, so a move is blocked
+    exactly when it ends in a wall cell or off the map."""
+    rng = np.random.default_rng(seed)
+    dx, dy = np.array([0.0, 1.0, 0.0, -1.0]), np.array([-1.0, 0.0, 1.0, 0.0])
+
+    def move(x, y, a):
+        nx = x + dx[a] + rng.uniform(-0.2, 0.2, len(x))
+        ny = y + dy[a] + rng.uniform(-0.2, 0.2, len(x))
+        free = (np.floor(ny) == 1) & ((np.floor(nx) == 1) | (np.floor(nx) == 2))
+        return np.where(free, nx, x), np.where(free, ny, y)
+
+    x, y = 1 + rng.random(n), 1 + rng.random(n)
+    if first_action is not None:
+        x, y = move(x, y, first_action)
+        assert not np.any((np.floor(x) == 2) & (np.floor(y) == 1))
+    return np.array([np.mean(np.floor(move(x, y, a)[0]) == 2) for a in range(4)])
+
+
+@pytest.mark.parametrize("psi,nu,H,past", [(0.3, 0.95, 1, E), (1.0, 0.3, 2, W)])
+def test_prq_reuse_episodes_use_epsilon_1_minus_psi_h(psi, nu, H, past):
+    """Table 2: an episode that picks a past policy is a pi-reuse episode with
+    epsilon = 1 - psi_h (Sec. 6.1): at step h the past action w.p. psi_h, the
+    greedy action w.p. (1 - psi_h)**2, a uniform one w.p. psi_h (1 - psi_h).
+
+    TWO_CELLS, tau = 0 (each policy chosen w.p. 1/2) and a library of one
+    policy.  Only E reaches the goal in one move (w.p. ~0.81; N, S ~0.0025),
+    so Q learns E as its one greedy action within a few episodes.  We count
+    the goals reached on the last step of the episodes that chose the past
+    policy (chosen == 1, after a burn-in):
+    * H = 1, psi_0 = 0.3, past E: P(E) = 0.3 + 0.7 (0.7 + 0.3/4);
+    * H = 2, psi = 1, nu = 0.3, past W: step 0 is W (never reaches); at
+      step 1 psi_1 = 0.3, P(E) = 0.7 (0.7 + 0.3/4) from where W left it.
+    Plain greedy (P(E) = 1 - psi_h or 1), epsilon = 1 - psi (= 0 in the
+    second case) and epsilon = psi_h predict other frequencies."""
+    runs, K, burn_in = 200, 150, 30
+    res = reuse.prq_learning(TWO_GOAL, [policy(TWO_CELLS, past)], tau0=0.0, dtau=0.0, psi=psi,
+                             nu=nu, runs=runs, seed=12, episodes=K, horizon=H, trace=False)
+    s = TWO_CELLS.state((1, 1))
+    assert np.all(res.Q[:, s].argmax(axis=1) == E)  # E is the greedy action of every run
+    reuse_ep = res.extra["chosen"][:, burn_in:] == 1
+    g, steps = res.gains[:, burn_in:][reuse_ep], res.steps[:, burn_in:][reuse_ep]
+    n = len(g)
+    assert n > 0.4 * runs * (K - burn_in)  # about half the episodes reuse the past policy
+    reached = int(np.sum((g > 0) & (steps == H)))
+    assert np.sum(g > 0) == reached  # with past W, step 0 never reaches the goal
+    q = two_cells_reach_probabilities(None if H == 1 else past)
+    psi_h = psi * nu ** (H - 1)
+
+    def p_reach(eps):  # past w.p. psi_h, else greedy (E) w.p. eps, else uniform
+        p = (1 - psi_h) * np.full(4, (1 - eps) / 4)
+        p[E] += (1 - psi_h) * eps
+        p[past] += psi_h
+        return p @ q
+
+    assert within_binomial(reached, n, p_reach(1 - psi_h)), reached / n
+    for wrong in (1.0, 1 - psi, psi_h):  # greedy, psi instead of psi_h, the other convention
+        if abs(wrong - (1 - psi_h)) > 0.1:
+            assert not within_binomial(reached, n, p_reach(wrong)), wrong
+
+
 # ------------------------------------------------------------------ past policies
 def test_past_policies_are_cached_and_make_a_library(tmp_path, monkeypatch):
     monkeypatch.setenv("PRLIB_CACHE", str(tmp_path))
