@@ -1,4 +1,9 @@
-"""``make bench``: environment steps per second of the Q-learning engine.
+"""Environment steps per second of the Q-learning engine against the same
+episodes in plain Python.
+
+(``make bench`` runs ``benchmarks/bench_reference.py``, which reuses this
+file's engine and plain-Python rows and adds a C loop and the other
+algorithms; this script is the short stand-alone version.)
 
 The workload is Fig. 2's epsilon-greedy run (Sec. 6): task Omega, 10 runs x
 2000 episodes, H = 100, alpha = 0.05, gamma = 0.95, epsilon (the probability of
@@ -8,6 +13,14 @@ row (a C loop of the same episodes, say) is one more function and one more
 entry.  All rows run in the same process, one after the other, so their ratios
 are comparable even on a busy machine; each row is the best of ``--repeat``
 timings (the machine is shared, the minimum is the least disturbed one).
+
+The plain-Python row runs the engine's dynamics (``kernels._move``: a move
+whose straight path ends in or crosses a wall cell, or leaves the map, is
+blocked) and draws its random numbers in the engine's order; only the
+generator differs (``random.random``, Mersenne Twister, instead of the
+engine's SplitMix64, which in pure Python would time integer masking rather
+than the loop).  :func:`python_matches_engine` runs the same loop on a Python
+SplitMix64 and checks that it gives the engine's episode lengths exactly.
 
     python benchmarks/bench_engine.py [--repeat 3] [--python-episodes 300]
 """
@@ -47,6 +60,7 @@ def engine(n_threads: int, runs: int = RUNS, episodes: int = EPISODES) -> tuple[
                            past_index, 0.0, 1.0, False, Q, gains, steps)
         dt = time.perf_counter() - t0
     engine.last_gain = float(gains.mean())
+    engine.last_steps = steps
     return int(steps.sum()), dt
 
 
@@ -59,55 +73,125 @@ def engine_2_threads() -> tuple[int, float]:
 
 
 # ------------------------------------------------------------------ plain Python
-def python_loop(runs: int = 1, episodes: int = 300, seed: int = SEED) -> tuple[int, float]:
-    """The same episodes in pure Python (lists and ``random``): the rules of
-    ``kernels.episode`` / ``learn_runs`` for the epsilon-greedy strategy, with
-    only the random generator differing.  Fewer episodes (the first ones, the
-    longest), measured as steps per second."""
+_MASK = (1 << 64) - 1
+
+
+def splitmix64(seed: int):
+    """The engine's generator (kernels._next / kernels.uniform) in pure Python:
+    a function returning the next float in [0, 1) of the stream ``seed``."""
+    st = int(seed) & _MASK
+
+    def uniform() -> float:
+        nonlocal st
+        st = (st + 0x9E3779B97F4A7C15) & _MASK
+        z = st
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK
+        return ((z ^ (z >> 31)) >> 11) * (1.0 / 9007199254740992.0)
+
+    return uniform
+
+
+def _crosses(x0: float, y0: float, x1: float, y1: float, cx: int, cy: int) -> bool:
+    """kernels._crosses: does the segment pass through the inside of cell
+    [cx, cx+1) x [cy, cy+1)?  (Slab test, one axis after the other.)"""
+    t0, t1 = 0.0, 1.0
+    for p, d, lo in ((x0, x1 - x0, cx), (y0, y1 - y0, cy)):
+        if d == 0.0:
+            if p < lo or p >= lo + 1.0:
+                return False
+        else:
+            a, b = (lo - p) / d, (lo + 1.0 - p) / d
+            t0, t1 = max(t0, min(a, b)), min(t1, max(a, b))
+    return t0 < t1
+
+
+def python_loop(runs: int = 1, episodes: int = 300, seed: int = SEED,
+                same_generator: bool = False) -> tuple[int, float]:
+    """The same episodes in pure Python (lists and floats): the rules of
+    ``kernels._episode`` / ``learn_runs`` for the epsilon-greedy strategy,
+    with the engine's move rule (``kernels._move``) and its order of random
+    draws (start cell, position in it, the epsilon draw, a tie-break or a
+    random action, two noise draws per move).  The generator is
+    ``random.Random(seed)`` for the timings, or with ``same_generator`` the
+    engine's SplitMix64 seeded like ``learn_runs`` (``run_seeds(seed, runs)``),
+    which reproduces the engine's episodes.  Fewer episodes than the engine
+    rows (the first ones, the longest), measured as steps per second.
+    ``python_loop.last_steps`` holds the episode lengths (runs x episodes)."""
     wall = OFFICE.wall.tolist()
     height, width = OFFICE.shape
     free = OFFICE.free_states.tolist()
+    n_free = len(free)
     goal = task("omega").state
     moves = ((0.0, -1.0), (1.0, 0.0), (0.0, 1.0), (-1.0, 0.0))  # N, E, S, W
-    rnd = random.Random(seed)
-    uniform, randrange = rnd.random, rnd.randrange
+    noise = kernels.NOISE
+    streams = ([splitmix64(s) for s in run_seeds(seed, runs)] if same_generator
+               else [random.Random(seed + r).random for r in range(runs)])
+    all_steps = []
     total_steps, total_gain = 0, 0.0
     t0 = time.perf_counter()
-    for _ in range(runs):
+    for uniform in streams:
         Q = [[0.0] * 4 for _ in range(width * height)]
+        run_steps = []
         for k in range(episodes):
             eps = min(EPS0 + k * DEPS, 1.0)
-            s = goal
-            while s == goal:
-                s = free[randrange(len(free))]
-            x, y = s % width + uniform(), s // width + uniform()
+            while True:  # kernels._start: a uniform free cell other than the goal
+                s = free[int(uniform() * n_free)]
+                if s != goal:
+                    break
+            x = s % width + uniform()
+            y = s // width + uniform()
             gain, n = 0.0, HORIZON
             for h in range(HORIZON):
                 q = Q[s]
-                if uniform() < eps:  # greedy, ties at random
+                if uniform() < eps:  # greedy, ties broken uniformly at random
                     best = max(q)
-                    ties = [a for a in range(4) if q[a] == best]
-                    a = ties[0] if len(ties) == 1 else ties[randrange(len(ties))]
+                    ties = [b for b in range(4) if q[b] == best]
+                    a = ties[0] if len(ties) == 1 else ties[int(uniform() * len(ties))]
                 else:
-                    a = randrange(4)
+                    a = int(uniform() * 4)
+                # kernels._move: unit move plus noise; blocked if the path ends in
+                # or crosses a wall cell, or leaves the map
                 dx, dy = moves[a]
-                nx = x + dx + (2.0 * uniform() - 1.0) * 0.2
-                ny = y + dy + (2.0 * uniform() - 1.0) * 0.2
-                if not (nx < 0.0 or ny < 0.0 or int(ny) >= height or int(nx) >= width
-                        or wall[int(ny)][int(nx)]):
-                    x, y = nx, ny
+                nx = x + dx + (2.0 * uniform() - 1.0) * noise
+                ny = y + dy + (2.0 * uniform() - 1.0) * noise
+                if nx >= 0.0 and ny >= 0.0:
+                    cx, cy = int(nx), int(ny)
+                    if cy < height and cx < width and not wall[cy][cx]:
+                        sx, sy = int(x), int(y)
+                        blocked = False
+                        if abs(cx - sx) + abs(cy - sy) > 1:  # only then a third cell
+                            for gy in range(min(sy, cy), max(sy, cy) + 1):
+                                for gx in range(min(sx, cx), max(sx, cx) + 1):
+                                    if wall[gy][gx] and _crosses(x, y, nx, ny, gx, gy):
+                                        blocked = True
+                        if not blocked:
+                            x, y = nx, ny
                 s2 = int(y) * width + int(x)
                 if s2 == goal:
-                    q[a] = (1.0 - ALPHA) * q[a] + ALPHA
+                    q[a] = (1.0 - ALPHA) * q[a] + ALPHA * 1.0
                     gain, n = GAMMA ** h, h + 1
                     break
                 q[a] = (1.0 - ALPHA) * q[a] + ALPHA * GAMMA * max(Q[s2])
                 s = s2
+            run_steps.append(n)
             total_steps += n
             total_gain += gain
+        all_steps.append(run_steps)
     dt = time.perf_counter() - t0
     python_loop.last_gain = total_gain / (runs * episodes)
+    python_loop.last_steps = np.array(all_steps)
     return total_steps, dt
+
+
+def python_matches_engine(runs: int = 2, episodes: int = 100) -> tuple[int, int]:
+    """Run the plain-Python loop on the engine's SplitMix64 streams and the
+    engine on the same seeds: (episodes with identical lengths, episodes).
+    Equal counts mean both rows do the same work, step for step."""
+    python_loop(runs=runs, episodes=episodes, same_generator=True)
+    engine(1, runs=runs, episodes=episodes)
+    same = int((python_loop.last_steps == engine.last_steps).sum())
+    return same, runs * episodes
 
 
 # ------------------------------------------------------------------ the table
@@ -162,6 +246,9 @@ def main(argv=None) -> int:
     engine(1, episodes=args.python_episodes)
     print(f"mean gain of the first {args.python_episodes} episodes (sanity, same rules): "
           f"engine {engine.last_gain:.3f} ({RUNS} runs), Python {python_loop.last_gain:.3f} (1 run)")
+    same, n = python_matches_engine()
+    print(f"Python loop on the engine's SplitMix64 streams: episode lengths identical in "
+          f"{same}/{n} episodes")
     return 0
 
 

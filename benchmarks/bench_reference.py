@@ -7,14 +7,16 @@ Prints, in one run, environment steps per second for
 
 * the engine (prlib.kernels through the public API) on 1 and 2 threads, for
   epsilon-greedy Q-learning, pi-reuse and PRQ-Learning on the office map;
-* the same epsilon-greedy episodes in plain Python (``bench_engine.python_loop``)
-  and in C (``benchmarks/reference.c``, compiled here with ``gcc -O2`` into the
+* the same epsilon-greedy episodes in plain Python (``bench_engine.python_loop``:
+  the engine's move rule and order of random draws, on ``random.random``) and
+  in C (``benchmarks/reference.c``, compiled here with ``gcc -O2`` into the
   git-ignored ``benchmarks/_build/``; skipped with a message without a compiler);
 * the ratios engine/C per core and engine/Python, against the issue's target
   engine >= 0.8 x C per core;
 * a check that the C loop runs the same workload: its mean gain and mean
   episode length over many runs agree with the engine's (a two-sample z test
   on independent seeds), and with the same seeds its episode lengths match;
+  and the same-seeds check for the Python loop (run on a Python SplitMix64);
 * ``figures/timings.json`` (written by ``python -m prlib.reproduce``): the wall
   time of every notebook and in total.
 
@@ -237,6 +239,7 @@ def measure(w: Workload, repeat: int, python_episodes: int = 300) -> dict:
     out["python"], out["c"] = best["python"], best.get("c")
     if exe:
         out["c_valid"], out["c_validation"] = validate_c(exe, w)
+    out["python_same"] = be.python_matches_engine()
     out["load"].append(os.getloadavg()[0])
     return out
 
@@ -260,6 +263,9 @@ def report(m: dict) -> None:
     else:
         print(f"C loop: {m['c_build']}")
     e1, e2 = m["engine"]["egreedy"][t1], m["engine"]["egreedy"][t2]
+    same, n = m["python_same"]
+    print(f"  Python loop on the engine's SplitMix64 streams, same seeds: episode lengths "
+          f"identical in {same}/{n} episodes")
     print("\nRatios (epsilon-greedy):")
     print(f"  engine / plain Python, 1 thread : {e1 / m['python']:8.1f} x")
     if m["c"]:
