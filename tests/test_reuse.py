@@ -9,6 +9,7 @@ a policy from the softmax of Eq. 4 and keeps W_k as the running mean of the
 gains of the episodes it chose k in.  Statistical checks are 5-sigma with
 fixed seeds.
 """
+import numba
 import numpy as np
 import pytest
 
@@ -230,6 +231,7 @@ def test_the_first_k_episodes_do_not_depend_on_K():
     assert np.array_equal(a.extra["W_trace"], b.extra["W_trace"][:, :120])
 
 
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two numba threads")
 def test_determinism_same_seed_and_threads():
     lib = random_policies(3, seed=6)
     runs = [reuse.prq_learning(OMEGA, lib, runs=4, seed=2, episodes=150, n_threads=t) for t in (1, 2, 2)]
