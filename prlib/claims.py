@@ -642,15 +642,18 @@ def check_theorems_1_2(per_delta: dict) -> dict:
     ``per_delta`` maps each delta to a dict with ``conditions``
     (:func:`prlib.theory.theorem1_conditions`), ``basis_fraction`` (share of
     the executions whose final library is a delta-Basis-Library, Definition 8,
-    violations counted only beyond 2 standard errors) and ``theorem2`` (a dict
-    with ``level`` = 2 eta delta and ``basis_fraction`` at that level, or
-    ``level`` > 1 and ``basis_fraction`` None when 2 eta delta leaves [0, 1]).
+    violations counted only beyond 2 standard errors) and ``theorem2`` (for
+    each reading of eta, "strict" = the minimum over executions and "median":
+    a dict with ``eta``, ``level`` = 2 eta delta and ``basis_fraction`` at that
+    level, None when 2 eta delta leaves [0, 1]; reported only).
     Rule, fixed before any result was seen:
 
     * the premises hold at a delta if conditions (i) (every execution
       properly executed: eta >= 0.95 and W_Pi >= 0.95 W*) and (ii) (delta-
-      similarity symmetric: at most 5 % of the similar pairs one way only)
-      hold; (iii) (infinitely many tasks) can never hold and is reported only;
+      similarity symmetric: at most 5 % of the similar pairs one way only,
+      a direction counted as (not) similar only beyond 2 standard errors, as
+      Definition 8) hold; (iii) (infinitely many tasks) can never hold and is
+      reported only;
     * the result holds at a delta if every execution's final library is a
       delta-Basis-Library;
     * "reproduced" if the premises hold at some delta and the result holds at
@@ -668,19 +671,29 @@ def check_theorems_1_2(per_delta: dict) -> dict:
         verdict = "reproduced" if all(result[d] for d in tested) else "not reproduced"
     else:
         verdict = "reproduced under another reading" if all(result.values()) else "not reproduced"
+
+    def t2s(reading, t):
+        head = f"{reading} η = {t['eta']:.2f}: 2ηδ = {t['level']:.2f}"
+        return (head + " > 1, outside Definition 6" if t["basis_fraction"] is None
+                else head + f"-basis in {100 * t['basis_fraction']:.0f} %")
+
     parts = []
     for d, v in per_delta.items():
         c = v["conditions"]
+        i, ii = c["i"], c["ii"]
+        exact = (f" (an exact estimator would reach η ≥ 0.95 in {100 * i['exact_pass']:.0f} % "
+                 f"from the reference values' noise alone)" if "exact_pass" in i else "")
+        raw = (f" (point estimates: {100 * ii['one_way_fraction_raw']:.0f} %)"
+               if "one_way_fraction_raw" in ii else "")
         t2 = v["theorem2"]
-        t2s = (f"2ηδ = {t2['level']:.2f} > 1, outside Definition 6" if t2["basis_fraction"] is None
-               else f"2ηδ = {t2['level']:.2f}-basis in {100 * t2['basis_fraction']:.0f} %")
+        t2txt = "; ".join(t2s(r, t2[r]) for r in ("strict", "median") if r in t2)
         parts.append(
-            f"δ = {d:g}: (i) η median {c['i']['eta_median']:.2f}, min {c['i']['eta_min']:.2f}, "
-            f"W_Π/W* median {c['i']['optimal_median']:.2f}, properly executed "
-            f"{100 * c['i']['fraction_proper']:.0f} %; (ii) one-way similar pairs "
-            f"{100 * c['ii']['one_way_fraction']:.0f} %; (iii) {c['iii']['added_last']:.1f} policies "
+            f"δ = {d:g}: (i) η median {i['eta_median']:.2f}, min {i['eta_min']:.2f}, "
+            f"W_Π/W* median {i['optimal_median']:.2f}, properly executed "
+            f"{100 * i['fraction_proper']:.0f} %{exact}; (ii) one-way similar pairs beyond noise "
+            f"{100 * ii['one_way_fraction']:.0f} %{raw}; (iii) {c['iii']['added_last']:.1f} policies "
             f"added over the last {c['iii']['last']} tasks; δ-basis in "
-            f"{100 * v['basis_fraction']:.0f} % of executions; {t2s}")
+            f"{100 * v['basis_fraction']:.0f} % of executions; Theorem 2: {t2txt}")
     head = ("premises hold at δ = " + ", ".join(f"{d:g}" for d in tested) if tested else
             "the premises hold at no δ (the theorem is not tested by this domain)")
     return claim("C14", {str(d): v for d, v in per_delta.items()}, verdict,
@@ -692,11 +705,14 @@ def check_theorem3(per_delta: dict) -> dict:
 
     ``per_delta`` maps each delta to a dict with ``fraction`` (share of the
     held-out PRQ-Learning runs with W_Omega > eta delta W*_Omega, eta that
-    run's measured confidence), ``fraction_eta1`` (the same with eta = 1),
+    run's measured confidence; a run whose eta is not measurable counts as a
+    failure), ``fraction_eta1`` (the same with eta = 1),
     ``premise`` (the final libraries are delta-Basis-Libraries in every
     execution and PRQ-Learning is properly executed, as for C14), and
-    ``eta_median``.  Rule, fixed before any result was seen: the bound holds
-    at a delta if ``fraction`` >= 0.95; "reproduced" if it holds at every
+    ``eta_median``; ``eta_below_half`` and ``fraction_eta_at_least_half``
+    (reported only: a bound with eta < 0.5 is nearly free to pass).  Rule,
+    fixed before any result was seen: the bound holds at a delta if
+    ``fraction`` >= 0.95; "reproduced" if it holds at every
     delta and so does the premise; "reproduced under another reading" if it
     holds at every delta although the premise fails somewhere (Eq. 8 is
     observed outside the theorem's conditions); "not reproduced" if the bound
@@ -709,7 +725,16 @@ def check_theorem3(per_delta: dict) -> dict:
         verdict = "reproduced"
     else:
         verdict = "reproduced under another reading"
-    parts = [f"δ = {d:g}: W_Ω > ηδW* in {100 * v['fraction']:.0f} % (η median {v['eta_median']:.2f}), "
-             f"> δW* (η = 1) in {100 * v['fraction_eta1']:.0f} %, premise "
+
+    def weak(v):
+        if "eta_below_half" not in v:
+            return ""
+        s = f"; η < 0.5 or not measurable in {100 * v['eta_below_half']:.0f} % of the runs"
+        if v.get("fraction_eta_at_least_half") is not None:
+            s += f", W_Ω > ηδW* in {100 * v['fraction_eta_at_least_half']:.0f} % of the others"
+        return s
+
+    parts = [f"δ = {d:g}: W_Ω > ηδW* in {100 * v['fraction']:.0f} % (η median {v['eta_median']:.2f}"
+             f"{weak(v)}), > δW* (η = 1) in {100 * v['fraction_eta1']:.0f} %, premise "
              f"{'holds' if v['premise'] else 'fails'}" for d, v in per_delta.items()]
     return claim("C15", {str(d): v for d, v in per_delta.items()}, verdict, "; ".join(parts) + ".")

@@ -499,12 +499,13 @@ def fig11_proper_execution(eta_by_reading: dict, deltas, pairs: dict | None = No
     return save(fig, name)
 
 
-def fig12_theorem3_bound(W_omega, bound, deltas, bound_eta1=None, name: str | None = None):
+def fig12_theorem3_bound(W_omega, bound, deltas, bound_eta1=None, eta=None, name: str | None = None):
     """Fig. 12 (ours): Theorem 3 on held-out tasks.  x = the bound
     eta delta W*_Omega (Eq. 8), y = the measured average gain W_Omega of
     PRQ-Learning reusing the PLPR library; one colour per delta (arrays
     [delta, ...]); Eq. 8 holds above y = x.  ``bound_eta1`` (delta W*)
-    draws the same with eta = 1 in a second panel."""
+    draws the same with eta = 1 in a second panel.  With ``eta``, the runs
+    with eta < 0.5 (an easy bound) are drawn hollow in panel (a)."""
     deltas = list(deltas)
     panels = [("(a) bound with the measured η", "bound η δ W*_Ω (Eq. 8)", bound)]
     if bound_eta1 is not None:
@@ -516,9 +517,18 @@ def fig12_theorem3_bound(W_omega, bound, deltas, bound_eta1=None, name: str | No
         hi = max(np.nanmax(b), np.nanmax(Wo)) * 1.05
         for d, c in zip(range(len(deltas)), sns.color_palette("colorblind", len(deltas))):
             x, y = b[d].ravel(), Wo[d].ravel()
-            held = np.mean(y > x)
-            ax.scatter(x, y, s=8, alpha=0.5, color=c, lw=0,
+            held = np.mean(y > x)  # a NaN bound (no eta) counts as a failure
+            weak = np.zeros(x.shape, bool)
+            if eta is not None and b is bound:
+                e = np.asarray(eta, dtype=float)[d].ravel()
+                weak = ~(e >= 0.5)
+            ax.scatter(x[~weak], y[~weak], s=8, alpha=0.5, color=c, lw=0,
                        label=f"δ = {deltas[d]:g}: W_Ω > bound in {100 * held:.0f} %")
+            if weak.any():
+                ax.scatter(x[weak], y[weak], s=10, alpha=0.7, facecolors="none", edgecolors=[c], lw=0.6)
+        if eta is not None and b is bound:
+            ax.scatter([], [], s=10, facecolors="none", edgecolors="gray", lw=0.6,
+                       label="hollow: η < 0.5 (an easy bound)")
         ax.plot([0, hi], [0, hi], "k--", lw=1, label="y = x")
         ax.set_xlim(0, hi)
         ax.set_ylim(0, hi)

@@ -10,7 +10,8 @@ One function per definition, in the paper's terms:
   and :func:`similarity_asymmetry` (the symmetry Theorem 1's condition ii needs).
 * :func:`delta_similar`, :func:`delta_similar_to_library`   Definitions 6, 7.
 * :func:`is_basis_library`    Definition 8, both conditions, with the violators.
-* :func:`proper_execution`    the largest eta of Eq. 7 (Definition 10).
+* :func:`proper_execution`    the largest eta of Eq. 7 (Definition 10), and
+  :func:`eta_exact_estimator`, the eta the noise of its reference values alone costs.
 * :func:`theorem3_bound`      Eq. 8, W_Omega > eta delta W*_Omega.
 * :func:`audit_plpr`, :func:`prq_held_out`  the measurements the checks of Theorems 1-3
   need for the libraries built by :func:`prlib.library.run_plpr`.
@@ -172,9 +173,14 @@ def bfs_distances(goal_state: int, domain: Domain = OFFICE) -> np.ndarray:
 def bfs_bound(goals, gamma: float = 0.95, horizon: int = 100, domain: Domain = OFFICE) -> np.ndarray:
     """The naive shortest-path bound E[gamma**(d-1)] over uniform start cells
     (d = 4-connected BFS moves).  NOT a valid bound in this domain: a move
-    advances up to 1.2 cells, so a path can take fewer than d moves, and a
-    move may land beyond a one-cell wall (the engine checks only the cell it
-    lands in).  Kept to show by how much it fails; see :func:`gain_upper_bound`."""
+    advances up to 1.2 cells, so a straight run can take fewer than d moves,
+    and it drifts up to 0.2 across its direction, so one move can change both
+    row and column (a diagonal step, two BFS moves).  Walls are no shortcut:
+    the engine (:func:`prlib.kernels.move`) blocks a move whose straight path
+    ends in or passes through a wall cell.  Kept to show by how much the naive
+    value is off; see :func:`gain_upper_bound` for a valid bound."""
+    gamma = check_float("gamma", gamma, 0.0, 1.0)
+    horizon = check_int("horizon", horizon, 1)
     states = _goal_states(goals, domain)
     out = np.zeros(len(states))
     for i, g in enumerate(states):
@@ -231,6 +237,7 @@ def min_moves(goals, bins: int = 5, max_moves: int = 100, domain: Domain = OFFIC
     where the goal cannot be reached within ``max_moves``.
     """
     bins = check_int("bins", bins, 1)
+    max_moves = check_int("max_moves", max_moves, 1)
     states = _goal_states(goals, domain)
     h, w = domain.shape
     free = domain.wall == 0
@@ -276,6 +283,7 @@ def gain_upper_bound(goals, gamma: float = 0.95, horizon: int = 100, bins: int =
     distribution (uniform free cell other than the goal, uniform position in
     it), n the lower bound on moves of :func:`min_moves`; 0 beyond the horizon."""
     gamma = check_float("gamma", gamma, 0.0, 1.0)
+    horizon = check_int("horizon", horizon, 1)
     states = _goal_states(goals, domain)
     n = min_moves(states, bins=bins, max_moves=horizon, domain=domain)
     w = domain.width
@@ -461,24 +469,45 @@ def asymmetry(D, sd: float | None = None, replicate=None) -> dict:
     return out
 
 
-def similarity_asymmetry(W, W_star, delta) -> dict:
+def similarity_asymmetry(W, W_star, delta, se=None, z: float = 0.0) -> dict:
     """The symmetry Theorem 1's proof uses: Pi_i delta-similar to Pi_j iff Pi_j to Pi_i.
 
     ``W[i, j]`` reuse gain of task i's policy on task j (square), ``W_star[j]``.
-    Over the pairs i < j where at least one direction is delta-similar
-    (Definition 6): how many are similar one way only.
+    Over the pairs i < j similar in at least one direction (Definition 6), the
+    share similar in one direction only.  With standard errors ``se`` (of each
+    W_ij; a number or a matrix) and ``z`` > 0, as in :func:`is_basis_library`:
+    a direction counts as similar only if W_ij - z se > delta W*_j, as not
+    similar only if W_ij + z se <= delta W*_j; a pair is one-way when one
+    direction is similar and the other not similar by that margin, out of the
+    pairs similar by the margin in at least one direction.  ``*_raw``: the
+    same from the point estimates (z = 0).
     """
     W = _nonneg("W", W)
     W_star = _nonneg("W_star", W_star)
     if W.ndim != 2 or W.shape[0] != W.shape[1] or W_star.shape != (W.shape[0],):
         raise ValueError(f"W, W_star: expected a square matrix and one W* per task, got {W.shape}, {W_star.shape}")
-    S = delta_similar(W, W_star[None, :], delta)
+    delta = _check_delta(delta)
+    z = check_float("z", z, 0.0)
+    se = np.zeros_like(W) if se is None else np.asarray(se, dtype=float)
+    if se.ndim == 0:
+        se = np.full_like(W, float(se))
+    if se.shape != W.shape or np.any(~np.isfinite(se)) or np.any(se < 0):
+        raise ValueError(f"se: expected finite standard errors >= 0 of shape {W.shape} (or one number), "
+                         f"got shape {se.shape}")
     iu = np.triu_indices(W.shape[0], 1)
-    either = S[iu] | S.T[iu]
-    one_way = S[iu] != S.T[iu]
-    n = int(either.sum())
-    return {"delta": float(delta), "similar_pairs": n, "one_way": int(one_way.sum()),
-            "one_way_fraction": float(one_way.sum() / n) if n else 0.0}
+    thr = delta * W_star[None, :]
+
+    def count(m):
+        sim, not_sim = W - m > thr, W + m <= thr
+        either = sim[iu] | sim.T[iu]
+        one_way = (sim[iu] & not_sim.T[iu]) | (sim.T[iu] & not_sim[iu])
+        n = int(either.sum())
+        return n, int(one_way.sum()), float(one_way.sum() / n) if n else 0.0
+
+    n, k, f = count(z * se)
+    n0, k0, f0 = count(0.0 * se)
+    return {"delta": delta, "z": z, "similar_pairs": n, "one_way": k, "one_way_fraction": f,
+            "similar_pairs_raw": n0, "one_way_raw": k0, "one_way_fraction_raw": f0}
 
 
 # ----------------------------------------------------------------- Definitions 6-8
@@ -786,28 +815,51 @@ def library_basis(result: dict, W, W_star, delta, d: int, se=None, z: float = 0.
 
 
 def theorem1_conditions(eta, optimal, one_way_fraction, lib_size, tol: float = 0.05,
-                        last: int = 10) -> dict:
+                        last: int = 10, one_way_fraction_raw=None, eta_exact=None) -> dict:
     """Theorem 1's three conditions, measured for one delta.
 
     (i) every PRQ-Learning execution properly executed with confidence 1:
     the fraction of executions with eta >= 1 - ``tol`` and with the learned
-    policy within ``tol`` of optimal (``optimal`` = W_Pi / W*);
+    policy within ``tol`` of optimal (``optimal`` = W_Pi / W*); a NaN eta (not
+    measurable) counts as not proper.  ``eta_exact`` (draws x executions, from
+    :func:`eta_exact_estimator`): the eta an exact estimator would get from the
+    noise of the reference values alone; reported as ``exact_pass`` (the share
+    of (draw, execution) with eta >= 1 - ``tol``) and ``exact_median``;
     (ii) the reuse distance symmetric: ``one_way_fraction`` of
-    :func:`similarity_asymmetry` <= ``tol``;
+    :func:`similarity_asymmetry` <= ``tol`` (``one_way_fraction_raw``, the
+    point-estimate reading, is reported only);
     (iii) infinitely many tasks: never true of a finite run; what can be seen
     is whether the library stopped growing: policies added over the ``last``
     tasks (``lib_size`` executions x tasks).
     """
+    tol = check_float("tol", tol, 0.0, 1.0, high_open=True)
     eta = np.asarray(eta, dtype=float)
     optimal = np.asarray(optimal, dtype=float)
-    ok = np.isfinite(eta)
-    proper = (eta[ok] >= 1 - tol) & (optimal[ok] >= 1 - tol)
+    if eta.shape != optimal.shape or eta.size == 0:
+        raise ValueError(f"eta, optimal: expected two equal, non-empty shapes, got {eta.shape}, {optimal.shape}")
     lib_size = np.asarray(lib_size)
+    if lib_size.ndim != 2 or lib_size.shape[1] < 2:
+        raise ValueError(f"lib_size: expected executions x tasks (>= 2 tasks), got shape {lib_size.shape}")
+    last = check_int("last", last, 1, lib_size.shape[1] - 1)
+    ok = np.isfinite(eta)
+    proper = ok & (np.where(ok, eta, 0) >= 1 - tol) & (np.nan_to_num(optimal) >= 1 - tol)
     growth = lib_size[:, -1] - lib_size[:, -1 - last]
-    return {"i": {"holds": bool(proper.all()), "fraction_proper": float(proper.mean()),
-                  "eta_median": float(np.median(eta[ok])), "eta_min": float(eta[ok].min()),
-                  "optimal_median": float(np.median(optimal[ok]))},
-            "ii": {"holds": bool(one_way_fraction <= tol), "one_way_fraction": float(one_way_fraction)},
+    fin = eta[ok]
+    i = {"holds": bool(proper.all()), "fraction_proper": float(proper.mean()),
+         "eta_median": float(np.median(fin)) if fin.size else float("nan"),
+         # the strict reading: eta is a confidence for every execution (NaN: none)
+         "eta_min": float(fin.min()) if ok.all() else 0.0, "eta_nan": int((~ok).sum()),
+         "optimal_median": float(np.nanmedian(optimal))}
+    ex = None if eta_exact is None else np.asarray(eta_exact, dtype=float)
+    if ex is not None and ex.shape[1:] != eta.shape:
+        raise ValueError(f"eta_exact: expected draws x {eta.shape}, got {ex.shape}")
+    if ex is not None and not np.isnan(ex).all():  # all NaN: references of unknown noise
+        i["exact_pass"] = float(np.mean(np.nan_to_num(ex) >= 1 - tol))
+        i["exact_median"] = float(np.nanmedian(ex))
+    ii = {"holds": bool(one_way_fraction <= tol), "one_way_fraction": float(one_way_fraction)}
+    if one_way_fraction_raw is not None:
+        ii["one_way_fraction_raw"] = float(one_way_fraction_raw)
+    return {"i": i, "ii": ii,
             "iii": {"holds": False, "tasks": int(lib_size.shape[1]),
                     "added_last": float(growth.mean()), "last": int(last)}}
 
@@ -839,31 +891,58 @@ def distance_asymmetry(matrix: dict, W_star, n: int) -> dict:
     return asymmetry(D, sd=float(matrix["sd"]), replicate=(A1, A2))
 
 
-def eta_of_plpr(result: dict, audit: dict, W_star_tasks) -> dict:
+def eta_exact_estimator(W_max, se_max, W_pi, se_pi, draws: int = 200, seed: int = 0) -> np.ndarray:
+    """The eta (Eq. 7) an exact estimator would get from the noise of the reference
+    values alone: PRQ-Learning's estimates equal to the true W_max and W_Pi
+    (taken as the measured values), the references W + e, e ~ N(0, se), cut at 0.
+    Arrays (draws, *shape); NaN where an input is NaN."""
+    draws = check_int("draws", draws, 1)
+    arrs = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (W_max, se_max, W_pi, se_pi)))
+    W_max, se_max, W_pi, se_pi = arrs
+    if np.any(se_max < 0) or np.any(se_pi < 0):
+        raise ValueError("se_max, se_pi: standard errors must be >= 0")
+    rng = np.random.default_rng(seed)
+    e1 = rng.standard_normal((draws,) + W_max.shape) * se_max
+    e2 = rng.standard_normal((draws,) + W_max.shape) * se_pi
+    return proper_execution(W_max, np.maximum(W_max + e1, 0), W_pi, np.maximum(W_pi + e2, 0))
+
+
+def eta_of_plpr(result: dict, audit: dict, W_star_tasks, draws: int = 200, seed: int = 0) -> dict:
     """eta (Eq. 7) of every PRQ-Learning execution of a PLPR result, for both
-    readings of the reuse gain (theta K = ``K_learn`` and K = 1), and W_Pi / W*."""
+    readings of the reuse gain (theta K = ``K_learn`` and K = 1), W_Pi / W*,
+    and ``exact`` (draws x ...): the eta an exact estimator would get from the
+    noise of the K_learn references (:func:`eta_exact_estimator`, each with its
+    own standard error; NaN if W_max comes from a single run, whose standard
+    error is unknown)."""
     W_star = np.asarray(W_star_tasks, dtype=float)[result["order"]][None]
     out = {"learn": proper_execution(result["W_max"], audit["W_max_learn"], result["W_omega"], audit["W_pi"]),
            "one": proper_execution(result["W_max"], audit["W_max"], result["W_omega"], audit["W_pi"]),
-           "optimal": optimality(audit["W_pi"], np.broadcast_to(W_star, audit["W_pi"].shape))}
+           "optimal": optimality(audit["W_pi"], np.broadcast_to(W_star, audit["W_pi"].shape)),
+           "exact": eta_exact_estimator(audit["W_max_learn"], audit["W_max_learn_se"],
+                                        audit["W_pi"], audit["W_pi_se"], draws, seed)}
     out["optimal"][:, :, 0] = np.nan  # position 0 is not a PRQ-Learning execution
     return out
 
 
 def theorem3_arrays(held: dict, W_star_held, deltas) -> dict:
     """Eq. 8 on every held-out run of :func:`prq_held_out`, arrays [delta, ...]:
-    ``eta`` (each run's own Eq. 7 confidence, theta K = ``episodes``; NaN -> 0),
-    ``bound`` = eta delta W*, ``bound_eta1`` = delta W*, ``holds``, ``holds_eta1``."""
-    eta = np.nan_to_num(proper_execution(held["W_max_hat"], held["W_max_learn"],
-                                         held["W_pi_hat"], held["W_pi"]))
+    ``eta`` (each run's own Eq. 7 confidence, theta K = ``episodes``; NaN where
+    not measurable), ``bound`` = eta delta W* (NaN there), ``bound_eta1`` =
+    delta W*, ``holds`` (False where eta is NaN: no confidence, no bound),
+    ``holds_eta1``."""
+    eta = proper_execution(held["W_max_hat"], held["W_max_learn"], held["W_pi_hat"], held["W_pi"])
+    nan = np.isnan(eta)
     Ws = np.broadcast_to(np.asarray(W_star_held, dtype=float)[None, None, :, None], eta.shape)
     out = {k: np.zeros(eta.shape, dtype=bool if k.startswith("holds") else float)
            for k in ("bound", "bound_eta1", "holds", "holds_eta1")}
     out["eta"] = eta
     for d, delta in enumerate(deltas):
-        out["bound"][d], out["holds"][d] = theorem3_bound(held["W_omega"][d], eta[d], delta, Ws[d])
+        out["bound"][d], out["holds"][d] = theorem3_bound(held["W_omega"][d], np.where(nan[d], 1.0, eta[d]),
+                                                          delta, Ws[d])
         out["bound_eta1"][d], out["holds_eta1"][d] = theorem3_bound(
             held["W_omega"][d], np.ones_like(eta[d]), delta, Ws[d])
+    out["bound"][nan] = np.nan
+    out["holds"][nan] = False
     return out
 
 
@@ -873,27 +952,35 @@ def theorem_checks(result: dict, audit: dict, held: dict, W, W_star, n_tasks: in
     :func:`prlib.claims.check_theorems_1_2` and :func:`prlib.claims.check_theorem3`).
 
     ``W`` is the reuse gain matrix of the tasks' optimal policies on the tasks
-    then the held-out tasks, ``W_star`` their W*; ``held`` is
-    :func:`prq_held_out`'s result.  eta uses the reading of the reuse gain with
-    theta K = ``K_learn`` (the paper's K).
+    then the held-out tasks, ``W_star`` their W*, ``se`` the standard errors
+    of ``W``; ``held`` is :func:`prq_held_out`'s result.  eta uses the reading
+    of the reuse gain with theta K = ``K_learn`` (the paper's K).  Definition 8
+    and the symmetry of delta-similarity count a violation only beyond ``z``
+    standard errors.  Theorem 2's level 2 eta delta (:func:`basis_delta_theorem2`)
+    is given for the strict reading (eta a confidence of every execution: the
+    minimum) and the median one.
     """
     W = np.asarray(W, dtype=float)
     W_star = np.asarray(W_star, dtype=float)
+    se_sq = None if se is None else np.asarray(se, dtype=float)[:n_tasks, :n_tasks]
     eta = eta_of_plpr(result, audit, W_star[:n_tasks])
     t3 = theorem3_arrays(held, W_star[n_tasks:], result["deltas"])
     c14, c15 = {}, {}
     for d, delta in enumerate(result["deltas"]):
         delta = float(delta)
-        sim = similarity_asymmetry(W[:n_tasks, :n_tasks], W_star[:n_tasks], delta)
+        sim = similarity_asymmetry(W[:n_tasks, :n_tasks], W_star[:n_tasks], delta, se=se_sq,
+                                   z=z if se is not None else 0.0)
         cond = theorem1_conditions(eta["learn"][d][:, 1:], eta["optimal"][d][:, 1:],
-                                   sim["one_way_fraction"], result["lib_size"][d], tol=tol)
+                                   sim["one_way_fraction"], result["lib_size"][d], tol=tol,
+                                   one_way_fraction_raw=sim["one_way_fraction_raw"],
+                                   eta_exact=eta["exact"][:, d, :, 1:])
         checks = library_basis(result, W, W_star, delta, d, se=se, z=z)
         frac = float(np.mean([c.is_basis for c in checks]))
-        level = 2 * cond["i"]["eta_median"] * delta
-        t2 = {"level": level, "basis_fraction": None}
-        if level <= 1:
-            t2["basis_fraction"] = float(np.mean([c.is_basis for c in library_basis(
-                result, W, W_star, level, d, se=se, z=z)]))
+        t2 = {}
+        for reading, e in (("strict", cond["i"]["eta_min"]), ("median", cond["i"]["eta_median"])):
+            level = basis_delta_theorem2(e, delta)
+            t2[reading] = {"eta": e, "level": level, "basis_fraction": None if level > 1 else float(
+                np.mean([c.is_basis for c in library_basis(result, W, W_star, level, d, se=se, z=z)]))}
         c14[delta] = {"conditions": cond, "similarity": sim, "basis_fraction": frac,
                       "condition_i_fraction": float(np.mean([c.condition_i for c in checks])),
                       "condition_ii_fraction": float(np.mean([c.condition_ii for c in checks])),
@@ -909,10 +996,16 @@ def theorem_checks(result: dict, audit: dict, held: dict, W, W_star, n_tasks: in
                       "tasks_outside_mean": float(np.mean([c.n_tasks_outside for c in checks])),
                       "theorem2": t2}
         premise = bool(frac == 1.0 and cond["i"]["holds"])
+        e3 = t3["eta"][d]
+        weak = np.isnan(e3) | (e3 < 0.5)  # NaN: no confidence at all
         c15[delta] = {"fraction": float(t3["holds"][d].mean()),
                       "fraction_eta1": float(t3["holds_eta1"][d].mean()),
-                      "eta_median": float(np.median(t3["eta"][d])), "premise": premise,
+                      "eta_median": float(np.nanmedian(e3)), "eta_nan": int(np.isnan(e3).sum()),
+                      # a bound with eta < 0.5 is below half of delta W*: nearly free to pass
+                      "eta_below_half": float(weak.mean()),
+                      "fraction_eta_at_least_half": float(t3["holds"][d][~weak].mean()) if (~weak).any() else None,
+                      "premise": premise,
                       "W_omega_mean": float(held["W_omega"][d].mean()),
-                      "bound_mean": float(t3["bound"][d].mean()),
+                      "bound_mean": float(np.nanmean(t3["bound"][d])),
                       "bound_eta1_mean": float(t3["bound_eta1"][d].mean())}
     return c14, c15

@@ -72,6 +72,23 @@ def test_similarity_asymmetry_counts_one_way_pairs():
     assert theory.similarity_asymmetry(W, np.full(3, 0.5), 0.5)["one_way"] == 0
 
 
+def test_similarity_asymmetry_beyond_noise_needs_both_directions_clear_of_the_threshold():
+    # threshold 0.25; se 0.02, z 2: similar beyond noise iff W > 0.29, not similar iff W <= 0.21
+    W = np.array([[0.5, 0.35, 0.35, 0.27],
+                  [0.10, 0.5, 0.0, 0.0],
+                  [0.24, 0.0, 0.5, 0.0],
+                  [0.10, 0.0, 0.0, 0.5]])
+    s = theory.similarity_asymmetry(W, np.full(4, 0.5), 0.5, se=0.02, z=2.0)
+    # raw: pairs (0,1), (0,2), (0,3) all one way (0.35/0.35/0.27 > 0.25 > 0.10/0.24/0.10)
+    assert (s["similar_pairs_raw"], s["one_way_raw"], s["one_way_fraction_raw"]) == (3, 3, 1.0)
+    # beyond noise: (0,1) one way; (0,2) similar one way but 0.24 is within noise of 0.25;
+    # (0,3): 0.27 is within noise, so the pair is not similar beyond noise at all
+    assert (s["similar_pairs"], s["one_way"]) == (2, 1) and s["one_way_fraction"] == 0.5
+    # z = 0 is the point-estimate reading
+    s0 = theory.similarity_asymmetry(W, np.full(4, 0.5), 0.5, se=0.02, z=0.0)
+    assert s0["one_way_fraction"] == s0["one_way_fraction_raw"] == 1.0
+
+
 # ----------------------------------------------------------------- Eq. 5, asymmetry
 def test_reuse_distance_and_asymmetry_on_hand_made_matrices():
     W = np.array([[0.5, 0.1], [0.3, 0.6]])
@@ -124,8 +141,37 @@ def test_theorem1_conditions_on_hand_made_numbers():
     assert c["i"]["holds"] and c["ii"]["holds"] and not c["iii"]["holds"]
     assert c["iii"]["added_last"] == 0.0
     c = theory.theorem1_conditions([0.99, 0.5, np.nan], [0.99, 0.99, 0.99], 0.3, lib, last=4)
-    assert not c["i"]["holds"] and c["i"]["fraction_proper"] == 0.5 and c["i"]["eta_min"] == 0.5
+    # a NaN eta (not measurable) is a failure, not an exclusion: 1 proper execution of 3,
+    # and the strict (every-execution) eta is 0
+    assert not c["i"]["holds"] and c["i"]["fraction_proper"] == pytest.approx(1 / 3)
+    assert c["i"]["eta_min"] == 0.0 and c["i"]["eta_nan"] == 1 and c["i"]["eta_median"] == pytest.approx(0.745)
     assert not c["ii"]["holds"] and c["iii"]["added_last"] == 1.5
+    c = theory.theorem1_conditions([0.99, 0.5], [0.99, 0.99], 0.3, lib, last=4)
+    assert c["i"]["eta_min"] == 0.5 and c["i"]["fraction_proper"] == 0.5
+
+
+def test_eta_exact_estimator_against_the_normal_distribution():
+    # one pair noisy (se_pi = 0): eta >= 0.95 iff e in [-0.05 W, (1/0.95 - 1) W]
+    W, sd, n = 0.3, 0.03, 20000
+    eta = theory.eta_exact_estimator(W, sd, 0.4, 0.0, draws=n, seed=1)
+    assert eta.shape == (n,) and np.all(eta <= 1)
+    from math import erf, sqrt
+    Phi = lambda x: 0.5 * (1 + erf(x / sqrt(2)))
+    p = Phi((1 / 0.95 - 1) * W / sd) - Phi(-0.05 * W / sd)  # 0.392
+    assert abs(np.mean(eta >= 0.95) - p) < 5 * np.sqrt(p * (1 - p) / n)
+    assert np.all(theory.eta_exact_estimator([0.3, 0.2], 0.0, 0.4, 0.0, draws=3) == 1.0)
+
+
+def test_eq8_counts_a_run_without_a_measurable_eta_as_a_failure():
+    # run 0: eta 0.5, W_Omega 0.3 > 0.5 * 0.5 * 0.5; run 1: eta NaN (W_max_learn NaN) would
+    # pass trivially with eta = 0, but has no confidence
+    one = lambda a, b: np.array([a, b], dtype=float).reshape(1, 1, 2, 1)
+    held = {"W_max_hat": one(0.1, 0.1), "W_max_learn": one(0.2, np.nan), "W_pi_hat": one(0.4, 0.4),
+            "W_pi": one(0.4, 0.4), "W_omega": one(0.3, 0.3)}
+    t3 = theory.theorem3_arrays(held, [0.5, 0.5], [0.5])
+    assert t3["bound"][0, 0, 0, 0] == pytest.approx(0.125) and np.isnan(t3["bound"][0, 0, 1, 0])
+    assert t3["holds"].ravel().tolist() == [True, False]
+    assert t3["holds_eta1"].ravel().tolist() == [True, True]  # 0.3 > 0.25: eta plays no part
 
 
 # ----------------------------------------------------------------- bad input
@@ -150,6 +196,18 @@ def test_theorem1_conditions_on_hand_made_numbers():
     (lambda: theory.reuse_gains(np.zeros((1, 7), np.int8), [0], [(1, 1)]), "policies"),
     (lambda: theory.reuse_gains(np.zeros((1, OFFICE.n_states), np.int8), [0], [(0, 0)]), "goal"),
     (lambda: theory.policy_gain(np.zeros((2, OFFICE.n_states), np.int8), [(1, 1)]), "goals"),
+    (lambda: theory.bfs_bound([(1, 1)], gamma=5), r"gamma.*\[0\.0, 1\.0\]"),
+    (lambda: theory.bfs_bound([(1, 1)], horizon=0), "horizon.*>= 1"),
+    (lambda: theory.gain_upper_bound([(1, 1)], horizon=-1), "horizon.*>= 1"),
+    (lambda: theory.min_moves([(1, 1)], max_moves=0), "max_moves"),
+    (lambda: theory.theorem1_conditions([1.0], [1.0], 0.0, np.ones((1, 5)), last=5), r"last.*\[1, 4\]"),
+    (lambda: theory.theorem1_conditions([1.0], [1.0], 0.0, np.ones((1, 5)), last=0), "last"),
+    (lambda: theory.theorem1_conditions([1.0], [1.0], 0.0, np.ones((1, 5)), tol=1.0), "tol"),
+    (lambda: theory.theorem1_conditions([1.0, 1.0], [1.0], 0.0, np.ones((1, 5))), "eta, optimal"),
+    (lambda: theory.similarity_asymmetry(np.ones((2, 2)), np.ones(2), 0.5, se=np.ones(3)), "se"),
+    (lambda: theory.similarity_asymmetry(np.ones((2, 2)), np.ones(2), 0.5, z=-1), "z"),
+    (lambda: theory.eta_exact_estimator(0.3, -0.1, 0.4, 0.0), "se_max"),
+    (lambda: theory.eta_exact_estimator(0.3, 0.1, 0.4, 0.0, draws=0), "draws"),
 ])
 def test_bad_input_raises_value_error_naming_it(call, name):
     with pytest.raises(ValueError, match=name):
@@ -252,11 +310,39 @@ def test_the_naive_bfs_bound_can_be_beaten():
     assert theory.min_moves([(d, 0)], domain=dom)[0, :, 0].min() < d  # the valid bound allows it
 
 
-def test_own_optimal_policy_with_psi_1_nu_1_gives_the_optimal_gain(office_opt):
+def _follow_in_python(wall, policy, goal, episodes, seed, horizon=100, gamma=GAMMA):
+    """Gains of following ``policy`` on ``goal``, by a step loop written here, not the
+    engine's: start uniform in a uniform free cell other than the goal, the engine's
+    move only (the dynamics), gamma**(h-1) on reaching the goal with the h-th action."""
+    w = wall.shape[1]
+    free = np.flatnonzero(wall.ravel() == 0)
+    starts = free[free != goal]
+    rng = np.random.default_rng(seed)
+    st = np.array([seed + 1], np.uint64)
+    g = np.zeros(episodes)
+    for e in range(episodes):
+        s = int(rng.choice(starts))
+        x, y = s % w + rng.random(), s // w + rng.random()
+        for h in range(1, horizon + 1):
+            x, y = kernels.move(wall, x, y, int(policy[s]), st)
+            s = int(y) * w + int(x)
+            if s == goal:
+                g[e] = gamma ** (h - 1)
+                break
+    return g
+
+
+def test_greedy_gain_and_psi_1_reuse_gain_match_an_independent_step_loop(office_opt):
+    """policy_gain (W* here) and reuse_gains at psi = nu = 1 against _follow_in_python:
+    checks the engine's start distribution, gain convention, horizon and pair indexing."""
     goals, opt = office_opt
-    W, se = theory.reuse_gains(opt.policy, np.arange(3), goals, samples=4000, psi=1.0, nu=1.0,
+    W, se = theory.reuse_gains(opt.policy, np.arange(3), goals, samples=20000, psi=1.0, nu=1.0,
                                seed=13)
-    assert np.all(np.abs(W - opt.W) < 4.5 * np.hypot(se, opt.se)), (W, opt.W)
+    for i, (gx, gy) in enumerate(goals):
+        g = _follow_in_python(OFFICE.wall, opt.policy[i], gy * OFFICE.width + gx, 8000, seed=20 + i)
+        m, s = g.mean(), g.std(ddof=1) / np.sqrt(g.size)
+        assert abs(W[i] - m) < 4.5 * np.hypot(se[i], s), (goals[i], W[i], m)
+        assert abs(opt.W[i] - m) < 4.5 * np.hypot(opt.se[i], s), (goals[i], opt.W[i], m)
 
 
 def test_reuse_gains_identical_on_one_and_two_threads(office_opt):
@@ -276,8 +362,9 @@ def _c14(eta_holds, sym_holds, basis):
                   "eta_median": 0.97 if eta_holds else 0.6, "eta_min": 0.9, "optimal_median": 0.97},
             "ii": {"holds": sym_holds, "one_way_fraction": 0.0 if sym_holds else 0.4},
             "iii": {"holds": False, "added_last": 0.0, "last": 10}}
-    return {0.25: {"conditions": cond, "basis_fraction": basis,
-                   "theorem2": {"level": 0.4, "basis_fraction": basis}}}
+    t2 = {"strict": {"eta": 0.0, "level": 0.0, "basis_fraction": 0.0},
+          "median": {"eta": 0.8, "level": 0.4, "basis_fraction": basis}}
+    return {0.25: {"conditions": cond, "basis_fraction": basis, "theorem2": t2}}
 
 
 def test_c14_verdict_rules():
@@ -287,6 +374,7 @@ def test_c14_verdict_rules():
             == "reproduced under another reading")
     r = claims.check_theorems_1_2(_c14(False, False, 0.0))
     assert r["verdict"] == "not reproduced" and "premises hold at no" in r["evidence"]
+    assert "strict η = 0.00: 2ηδ = 0.00-basis" in r["evidence"] and "median η = 0.80" in r["evidence"]
 
 
 def test_c15_verdict_rules():
