@@ -74,11 +74,30 @@ def _plain(x):
     return x
 
 
+def run_means(rows: np.ndarray, start: int, stop: int) -> np.ndarray:
+    """Per-row (run or execution) mean over columns [start, stop), clipped to the rows' length."""
+    rows = np.asarray(rows, dtype=float)
+    K = rows.shape[1]
+    return rows[:, min(start, K - 1):min(stop, K)].mean(axis=1)
+
+
+def spread(x) -> dict:
+    """Mean and (population) std over runs."""
+    x = np.asarray(x, dtype=float)
+    return {"mean": float(x.mean()), "std": float(x.std())}
+
+
+def welch_diff(a, b) -> tuple[float, float]:
+    """mean(a) - mean(b) and its Welch standard error sqrt(s_a²/n_a + s_b²/n_b), ddof = 1
+    (one value per run in each of a, b)."""
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
+    return float(a.mean() - b.mean()), float(se)
+
+
 def window_stats(gains: np.ndarray, start: int, stop: int) -> dict:
     """Mean gain over episodes [start, stop) per run: the mean and std over runs."""
-    per_run = np.asarray(gains)[:, start:stop].mean(axis=1)
-    return {"episodes": [int(start), int(stop)], "mean": float(per_run.mean()),
-            "std": float(per_run.std())}
+    return {"episodes": [int(start), int(stop)], **spread(run_means(gains, start, stop))}
 
 
 def sections_dir() -> Path:
@@ -129,18 +148,6 @@ def _as_gains(r) -> np.ndarray:
     return np.asarray(getattr(r, "gains", r), dtype=float)
 
 
-def _run_means(gains: np.ndarray, start: int, stop: int) -> np.ndarray:
-    """Per-run mean gain over episodes [start, stop)."""
-    return gains[:, start:stop].mean(axis=1)
-
-
-def welch_diff(a: np.ndarray, b: np.ndarray) -> tuple[float, float]:
-    """mean(a) - mean(b) and its Welch standard error sqrt(s_a²/n_a + s_b²/n_b), ddof = 1
-    (one value per run in each of a, b)."""
-    se = np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b))
-    return float(a.mean() - b.mean()), float(se)
-
-
 def check_fig2(results_by_strategy: dict) -> list[dict]:
     """Verdicts of C1-C4 (Fig. 2, Sec. 6) from the four strategies' gains.
 
@@ -187,7 +194,7 @@ def check_fig2(results_by_strategy: dict) -> list[dict]:
     # C2
     gr = g["1-greedy"]
     start_g = window_stats(gr, 0, n)
-    d, se = welch_diff(_run_means(gr, gr.shape[1] - n, gr.shape[1]), _run_means(gr, 0, n))
+    d, se = welch_diff(run_means(gr, gr.shape[1] - n, gr.shape[1]), run_means(gr, 0, n))
     in_band = 0.07 <= end["1-greedy"]["mean"] <= 0.12
     rising = d > 2 * se
     records.append(claim(
@@ -200,8 +207,8 @@ def check_fig2(results_by_strategy: dict) -> list[dict]:
 
     # C3
     gb = g["boltzmann"]
-    d_end, se_end = welch_diff(_run_means(gb, gb.shape[1] - n, gb.shape[1]),
-                             _run_means(gr, gr.shape[1] - n, gr.shape[1]))
+    d_end, se_end = welch_diff(run_means(gb, gb.shape[1] - n, gb.shape[1]),
+                             run_means(gr, gr.shape[1] - n, gr.shape[1]))
     d_all, se_all = welch_diff(gb.mean(axis=1), gr.mean(axis=1))
     better = d_end > 2 * se_end or d_all > 2 * se_all
     records.append(claim(
@@ -215,7 +222,7 @@ def check_fig2(results_by_strategy: dict) -> list[dict]:
         f"{'a significant improvement' if better else 'no significant improvement'}."))
 
     # C4
-    ends = {k: _run_means(v, v.shape[1] - n, v.shape[1]) for k, v in g.items()}
+    ends = {k: run_means(v, v.shape[1] - n, v.shape[1]) for k, v in g.items()}
     others = [k for k in ends if k != "egreedy"]
     margins = {k: welch_diff(ends["egreedy"], ends[k]) for k in others}
     highest = all(d > 0 for d, _ in margins.values())
@@ -288,19 +295,6 @@ def check_fig3(measured: dict, psi: float = 1.0, nu: float = 0.95) -> list[dict]
                   f"new policy ≥ {last.min():.3f} in the last {k}.")]
 
 
-def _spread(x) -> dict:
-    """Mean and std over runs."""
-    x = np.asarray(x, dtype=float)
-    return {"mean": float(x.mean()), "std": float(x.std())}
-
-
-def _window(gains: np.ndarray, start: int, stop: int) -> np.ndarray:
-    """Per-run mean gain over episodes [start, stop), clipped to the run's length."""
-    K = gains.shape[1]
-    start, stop = min(start, K - 1), min(stop, K)
-    return gains[:, start:stop].mean(axis=1)
-
-
 def check_fig4(gains: dict, alternative: dict | None = None) -> list[dict]:
     """Verdicts of C6 and C7 (Fig. 4) from per-episode gains (runs x K) of
     PRQ-Learning with "L1", "L2", "L3" and of Q-learning with "1-greedy".
@@ -322,14 +316,14 @@ def check_fig4(gains: dict, alternative: dict | None = None) -> list[dict]:
     """
     K = np.asarray(gains["L3"]).shape[1]
     end = (K - max(1, int(round(K * FIG2_END_FRACTION))), K)
-    early = (min(FIG4_EARLY[0], K - 1), min(FIG4_EARLY[1], K))  # clipped as _window does
+    early = (min(FIG4_EARLY[0], K - 1), min(FIG4_EARLY[1], K))  # clipped as run_means does
 
     def c6(g):
         m = {}
         for lib in ("L2", "L3"):
             x = np.asarray(g[lib], dtype=float)
-            e, f = _window(x, *FIG4_EARLY), _window(x, *end)
-            m[lib] = {"early": _spread(e), "end": _spread(f)}
+            e, f = run_means(x, *FIG4_EARLY), run_means(x, *end)
+            m[lib] = {"early": spread(e), "end": spread(f)}
         ok = all(m[lib]["early"]["mean"] > 0.1 and m[lib]["end"]["mean"] > 0.25 for lib in m)
         return m, ok
 
@@ -349,13 +343,13 @@ def check_fig4(gains: dict, alternative: dict | None = None) -> list[dict]:
     l1 = np.asarray(gains["L1"], dtype=float).mean(axis=1)
     g1 = np.asarray(gains["1-greedy"], dtype=float).mean(axis=1)
     d, se = welch_diff(l1, g1)
-    e1, eg = _window(np.asarray(gains["L1"], float), *end), _window(np.asarray(gains["1-greedy"], float), *end)
+    e1, eg = run_means(np.asarray(gains["L1"], float), *end), run_means(np.asarray(gains["1-greedy"], float), *end)
     no_harm, like = d >= -2 * se, abs(d) <= 2 * se
     v7 = ("reproduced" if no_harm and like else "reproduced under another reading" if no_harm
           else "not reproduced")
     records.append(claim(
-        "C7", {"W_L1": _spread(l1), "W_1greedy": _spread(g1), "diff": d, "se": se,
-               "end_L1": _spread(e1), "end_1greedy": _spread(eg)}, v7,
+        "C7", {"W_L1": spread(l1), "W_1greedy": spread(g1), "diff": d, "se": se,
+               "end_L1": spread(e1), "end_1greedy": spread(eg)}, v7,
         f"gain over all {K} episodes: L1 {l1.mean():.3f} vs 1-greedy {g1.mean():.3f} "
         f"(difference {d:+.3f}, SE {se:.3f}); last {end[1] - end[0]}: {e1.mean():.3f} vs {eg.mean():.3f}"
         + ("" if like else "; L1 is significantly above 1-greedy: no harm, but not 'like' it"
@@ -398,7 +392,7 @@ def check_fig5(W_trace: np.ndarray, P_trace: np.ndarray, greedy_gain: dict | Non
     g = None
     if greedy_gain and 500 in greedy_gain:
         g = np.asarray(greedy_gain[500], dtype=float)
-        m8["greedy_gain_500"] = _spread(g)
+        m8["greedy_gain_500"] = spread(g)
     v8 = ("reproduced" if a and b and c else
           "reproduced under another reading" if a and b and g is not None and g.mean() > 0.3
           else "not reproduced")
@@ -438,17 +432,6 @@ FIG9_WINDOW = 10
 C12_Z = 2.64
 
 
-def _p4_window(rows: np.ndarray, start: int, stop: int) -> np.ndarray:
-    """Per-execution mean gain over tasks [start, stop) of a sequence."""
-    return np.asarray(rows, dtype=float)[:, start:stop].mean(axis=1)
-
-
-def _p4_welch(a, b) -> tuple[float, float]:
-    """mean(a) - mean(b) and its Welch standard error (one value per execution, ddof = 1)."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    return float(a.mean() - b.mean()), float(np.sqrt(a.var(ddof=1) / len(a) + b.var(ddof=1) / len(b)))
-
-
 def _final_sizes(result: dict, delta: float) -> np.ndarray:
     """Final library size of each execution at ``delta`` (a run_plpr result)."""
     d = int(np.nonzero(np.isclose(result["deltas"], delta))[0][0])
@@ -459,11 +442,6 @@ def _gain_rows(result: dict, delta: float) -> np.ndarray:
     """Gain of each execution's tasks in performance order (executions x tasks)."""
     d = int(np.nonzero(np.isclose(result["deltas"], delta))[0][0])
     return np.asarray(result["gain"])[d]
-
-
-def _ms(x) -> dict:
-    x = np.asarray(x, dtype=float)
-    return {"mean": float(x.mean()), "std": float(x.std())}
 
 
 def _verdict(passed: dict) -> tuple[str, str | None]:
@@ -527,7 +505,7 @@ def check_plpr(readings: dict, scratch: dict, rooms: dict, shown_execution: int 
                  "delta025_about_14": bool(11 <= sizes[0.25].mean() <= 17),
                  "grows_with_delta": bool(np.all(np.diff(means) > 0)),
                  "delta1_almost_all": bool(sizes[1.0].mean() >= 45)}
-        meas[lab] = {"final_size": {str(d): _ms(s) for d, s in sizes.items()}, "parts": parts}
+        meas[lab] = {"final_size": {str(d): spread(s) for d, s in sizes.items()}, "parts": parts}
         passed[lab] = all(parts.values())
         ev[lab] = ("final sizes " + ", ".join(f"δ={d:g}: {s.mean():.1f}±{s.std():.1f}"
                                               for d, s in sizes.items())
@@ -545,8 +523,8 @@ def check_plpr(readings: dict, scratch: dict, rooms: dict, shown_execution: int 
         c = np.asarray(rooms[lab])
         one, none, several = (c == 1).sum(1), (c == 0).sum(1), (c >= 2).sum(1)
         s = shown_execution
-        meas[lab] = {"rooms": int(c.shape[1]), "exactly_one": _ms(one), "none": _ms(none),
-                     "several": _ms(several),
+        meas[lab] = {"rooms": int(c.shape[1]), "exactly_one": spread(one), "none": spread(none),
+                     "several": spread(several),
                      "shown_execution": {"execution": s, "exactly_one": int(one[s]),
                                          "none": int(none[s]), "several": int(several[s]),
                                          "library_size": int(c[s].sum())}}
@@ -563,17 +541,17 @@ def check_plpr(readings: dict, scratch: dict, rooms: dict, shown_execution: int 
     high = (0.25, 0.5, 0.75, 1.0)
     meas, passed, ev = {}, {}, {}
     for lab, r in readings.items():
-        end = {d: _p4_window(_gain_rows(r, d), -n + _gain_rows(r, d).shape[1],
+        end = {d: run_means(_gain_rows(r, d), -n + _gain_rows(r, d).shape[1],
                                 _gain_rows(r, d).shape[1]) for d in (0.0,) + high}
-        start = {d: _p4_window(_gain_rows(r, d), 0, n) for d in high}
-        pairs = {f"{a:g}-{b:g}": _p4_welch(end[a], end[b])
+        start = {d: run_means(_gain_rows(r, d), 0, n) for d in high}
+        pairs = {f"{a:g}-{b:g}": welch_diff(end[a], end[b])
                  for i, a in enumerate(high) for b in high[i + 1:]}
         parts = {"above_0.2_and_rising": all(end[d].mean() > 0.2 and end[d].mean() > start[d].mean()
                                              for d in high),
                  "no_significant_difference": all(abs(dd) <= C12_Z * se for dd, se in pairs.values()),
                  "delta0_around_0.16": bool(0.13 <= end[0.0].mean() <= 0.19)}
-        meas[lab] = {"end": {str(d): _ms(v) for d, v in end.items()},
-                     "start": {str(d): _ms(v) for d, v in start.items()},
+        meas[lab] = {"end": {str(d): spread(v) for d, v in end.items()},
+                     "start": {str(d): spread(v) for d, v in start.items()},
                      "pairs": {k: {"diff": dd, "se": se} for k, (dd, se) in pairs.items()},
                      "parts": parts}
         passed[lab] = all(parts.values())
@@ -594,20 +572,20 @@ def check_plpr(readings: dict, scratch: dict, rooms: dict, shown_execution: int 
     names = [str(s) for s in scratch["strategies"]]
     level = {s: np.asarray(scratch["gain"])[i].mean(axis=1) for i, s in enumerate(names)}
     sets = {"all strategies": names, "without random": [s for s in names if s != "random"]}
-    meas = {"scratch": {s: _ms(v) for s, v in level.items()}}
+    meas = {"scratch": {s: spread(v) for s, v in level.items()}}
     passed, ev = {}, {}
     for lab, r in readings.items():
         K = r["gain"].shape[-1]
-        plpr_level = float(np.mean([_p4_window(_gain_rows(r, d), K - n, K).mean() for d in high]))
-        end0 = _p4_window(_gain_rows(r, 0.0), K - n, K)
+        plpr_level = float(np.mean([run_means(_gain_rows(r, d), K - n, K).mean() for d in high]))
+        end0 = run_means(_gain_rows(r, 0.0), K - n, K)
         for set_name, ss in sets.items():
             key = f"{lab} / {set_name}"
             ratio = {s: plpr_level / level[s].mean() for s in ss}
-            beat = {s: _p4_welch(end0, level[s]) for s in ss}
+            beat = {s: welch_diff(end0, level[s]) for s in ss}
             parts = {"scratch_around_0.12": all(0.09 <= level[s].mean() <= 0.15 for s in ss),
                      "plpr_nearly_doubles": all(v >= 1.7 for v in ratio.values()),
                      "delta0_beats_scratch": all(dd > 2 * se for dd, se in beat.values())}
-            meas[key] = {"plpr_level": plpr_level, "delta0_end": _ms(end0), "ratio": ratio,
+            meas[key] = {"plpr_level": plpr_level, "delta0_end": spread(end0), "ratio": ratio,
                          "delta0_minus_scratch": {s: {"diff": dd, "se": se} for s, (dd, se) in beat.items()},
                          "parts": parts}
             passed[key] = all(parts.values())

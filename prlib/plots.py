@@ -40,10 +40,11 @@ def set_band(kind: str) -> None:
     BAND["kind"] = kind
 
 
-def band(ax, x, runs_by_x, label=None, color=None, std=True):
-    """Mean over runs (axis 0) with a band of +-1 std or a 95% CI (:func:`set_band`)."""
-    runs_by_x = np.asarray(runs_by_x)
-    if BAND["kind"] == "ci" and runs_by_x.shape[0] > 1:
+def band(ax, x, runs_by_x, label=None, color=None, std=True, kind: str | None = None):
+    """Mean over runs (axis 0) with a band of +-1 std or a 95% CI: ``kind``
+    "std" or "ci", by default the one chosen with :func:`set_band`."""
+    runs_by_x = np.asarray(runs_by_x, dtype=float)
+    if (kind or BAND["kind"]) == "ci" and runs_by_x.shape[0] > 1:
         m, s = mean_ci(runs_by_x)
     else:
         m, s = mean_std(runs_by_x)
@@ -63,7 +64,7 @@ def draw_map(ax, domain, room_colors: bool = True):
     if room_colors:
         img[domain.rooms >= 0] = domain.rooms[domain.rooms >= 0]
     n = max(domain.n_rooms, 1)
-    pale = sns.color_palette("pastel", n)
+    pale = sns.husl_palette(n, h=0.02, s=0.65, l=0.82)  # n distinct pale hues (pastel has 10)
     cmap = ListedColormap([(0.2, 0.2, 0.25), (0.96, 0.96, 0.96)] + list(pale))
     ax.imshow(img + 2, cmap=cmap, vmin=0, vmax=n + 1, interpolation="nearest",
               extent=(0, w, h, 0))
@@ -377,28 +378,21 @@ FIG9_LABELS = {"random": "random", "1-greedy": "1-greedy", "egreedy": "ε-greedy
                "boltzmann": "Boltzmann"}
 
 
-def _mean_ci_band(ax, x, rows, label):
-    """Mean over executions (axis 0) with its 95 % confidence band: with 5
-    overlapping curves a ±1 std band would hide them."""
-    m, h = mean_ci(np.asarray(rows, dtype=float))
-    line, = ax.plot(x, m, label=label, lw=1.5)
-    ax.fill_between(x, m - h, m + h, color=line.get_color(), alpha=0.15, lw=0)
-
-
 def fig9_plpr_gain(result, scratch, name: str | None = None):
     """Fig. 9: (a) the average gain of each task in performance order with
     PLPR, one curve per delta; (b) the same task sequences learned from
     scratch, one curve per strategy.  Mean over the executions, with the 95 %
-    confidence band of the mean."""
+    confidence band of the mean whatever :func:`set_band` says: with five
+    overlapping curves, +-1 std bands would hide them."""
     gain = np.asarray(result["gain"])
     nd, ne, nt = gain.shape
     x = np.arange(1, nt + 1)
     fig, (a, b) = plt.subplots(1, 2, figsize=(12.5, 4.6), sharey=True)
     for d, delta in enumerate(result["deltas"]):
-        _mean_ci_band(a, x, gain[d], f"δ = {delta:g}")
+        band(a, x, gain[d], f"δ = {delta:g}", kind="ci")
     sg = np.asarray(scratch["gain"])
     for i, s in enumerate(scratch["strategies"]):
-        _mean_ci_band(b, x, sg[i], FIG9_LABELS.get(str(s), str(s)))
+        band(b, x, sg[i], FIG9_LABELS.get(str(s), str(s)), kind="ci")
     for ax, t in ((a, "(a) PLPR"), (b, "(b) from scratch")):
         ax.set_xlim(1, nt)
         ax.set_xlabel("task (in performance order)")
