@@ -161,6 +161,21 @@ class Domain:
         return [(int(x), int(y)) for y, x in zip(ys, xs)]
 
 
+def check_policies(name: str, policies, domain: Domain, ndim: int = 2) -> np.ndarray:
+    """Policies as a C-contiguous int8 array with one action per state of
+    ``domain`` on its last axis and ``ndim`` axes in all (1: one policy,
+    2: a list of them, 3: a list per run); a ValueError naming ``name`` otherwise."""
+    p = np.asarray(policies)
+    S, A = domain.n_states, domain.n_actions
+    if p.ndim != ndim or p.shape[-1] != S:
+        raise ValueError(f"{name}: expected a {ndim}-d array with one action per state on its "
+                         f"last axis ({S} for a {domain.width}x{domain.height} domain), got shape "
+                         f"{p.shape}")
+    if p.size and (not np.issubdtype(p.dtype, np.integer) or p.min() < 0 or p.max() >= A):
+        raise ValueError(f"{name}: actions must be integers in [0, {A - 1}]")
+    return np.ascontiguousarray(p, dtype=np.int8)
+
+
 def office() -> Domain:
     """The 24 x 21 office domain of Fig. 1, from the package's ``office.txt``."""
     text = resources.files("prlib").joinpath("office.txt").read_text()

@@ -15,7 +15,7 @@ import numba
 import numpy as np
 
 from . import kernels
-from .domain import OFFICE, Domain, Task, as_task
+from .domain import OFFICE, Domain, Task, as_task, check_policies
 from .results import LearningResult, check_float, check_int, run_seeds
 
 
@@ -151,11 +151,7 @@ def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
     if library is None or len(library) == 0:
         library = np.zeros((1, S), dtype=np.int8)
         past_index = np.full(runs, -1, dtype=np.int64)
-    library = np.ascontiguousarray(library, dtype=np.int8)
-    if library.ndim != 2 or library.shape[1] != S:
-        raise ValueError(f"library: expected policies of {S} states (n x {S}), got shape {library.shape}")
-    if library.min() < 0 or library.max() >= A:
-        raise ValueError(f"library: actions must be in [0, {A - 1}]")
+    library = check_policies("library", library, domain)
     past_index = np.ascontiguousarray(
         np.full(runs, -1) if past_index is None else past_index, dtype=np.int64)
     if past_index.shape != (runs,) or past_index.max(initial=-1) >= len(library):

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .domain import OFFICE, Domain
+from .domain import OFFICE, Domain, check_policies
 from .results import ResultFileError, check_float, check_int, load_npz, save_npz
 
 #: Readings of W_Omega in Eq. 6 (NOTES.md): Table 2's running mean W_0, or the
@@ -41,15 +41,7 @@ class PolicyLibrary:
         S = domain.n_states
         if policies is None:
             policies = np.zeros((0, S), np.int8)
-        policies = np.asarray(policies)
-        if policies.ndim != 2 or policies.shape[1] != S:
-            raise ValueError(
-                f"policies: expected shape (n, {S}) for a {domain.width}x{domain.height} domain, "
-                f"got shape {policies.shape}")
-        if policies.size and (not np.issubdtype(policies.dtype, np.integer)
-                              or policies.min() < 0 or policies.max() >= domain.n_actions):
-            raise ValueError(f"policies: actions must be integers in [0, {domain.n_actions - 1}]")
-        self.policies = policies.astype(np.int8)
+        self.policies = check_policies("policies", policies, domain)
         goals = [] if goals is None else list(np.asarray(goals).reshape(-1, 2))
         self.goals = np.array([_goal_cell(g, domain) for g in goals], np.int64).reshape(-1, 2)
         if len(self.policies) != len(self.goals):

@@ -11,7 +11,7 @@ from dataclasses import asdict
 import numpy as np
 
 from . import kernels
-from .domain import OFFICE, Domain, Task, as_task
+from .domain import OFFICE, Domain, Task, as_task, check_policies
 from .exploration import (QParams, Strategy, check_goals, egreedy_strategy, greedy_strategy,
                           learn, threads)
 from .results import LearningResult, check_float, check_int, run_seeds
@@ -20,14 +20,7 @@ from .results import LearningResult, check_float, check_int, run_seeds
 # ---------------------------------------------------------------- validation
 def check_policy(name: str, policy, domain: Domain) -> np.ndarray:
     """A policy as an int8 array of one action per state of ``domain``."""
-    p = np.asarray(policy)
-    S, A = domain.n_states, domain.n_actions
-    if p.shape != (S,):
-        raise ValueError(f"{name}: expected one action per state, shape ({S},) for a "
-                         f"{domain.width}x{domain.height} domain, got shape {p.shape}")
-    if not np.issubdtype(p.dtype, np.integer) or p.min() < 0 or p.max() >= A:
-        raise ValueError(f"{name}: actions must be integers in [0, {A - 1}]")
-    return p.astype(np.int8)
+    return check_policies(name, policy, domain, ndim=1)
 
 
 def check_reuse_params(psi, nu, eps=None) -> tuple[float, float, float | None]:
@@ -271,12 +264,10 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
         raise ValueError(f"goals: expected one goal state per run ({runs}), got shape {goals.shape}")
     lib_sizes = np.ascontiguousarray(lib_sizes, dtype=np.int64)
     S, A, K = d.n_states, d.n_actions, q.episodes
-    libraries = np.asarray(libraries)
-    if libraries.ndim != 3 or libraries.shape[0] != runs or libraries.shape[2] != S:
-        raise ValueError(f"libraries: expected shape (runs={runs}, n, {S}), got {libraries.shape}")
-    if libraries.size and (libraries.min() < 0 or libraries.max() >= A):
-        raise ValueError(f"libraries: actions must be integers in [0, {A - 1}]")
-    libraries = np.ascontiguousarray(libraries, dtype=np.int8)
+    libraries = check_policies("libraries", libraries, d, ndim=3)
+    if libraries.shape[0] != runs:
+        raise ValueError(f"libraries: expected one library per run, shape (runs={runs}, n, {S}), "
+                         f"got {libraries.shape}")
     if lib_sizes.shape != (runs,) or lib_sizes.min() < 0 or lib_sizes.max() > libraries.shape[1]:
         raise ValueError(f"lib_sizes: expected {runs} sizes in [0, {libraries.shape[1]}]")
     n1 = libraries.shape[1] + 1

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import kernels
-from .domain import MOVES, OFFICE, Domain, as_task
+from .domain import MOVES, OFFICE, Domain, as_task, check_policies
 from .exploration import QParams
 from .results import check_float, check_int, run_seeds
 from .reuse import follow_policies, reuse_runs
@@ -58,12 +58,7 @@ def _goal_states(goals, domain: Domain) -> np.ndarray:
 
 
 def _check_policies(policies, domain: Domain) -> np.ndarray:
-    p = np.asarray(policies)
-    if p.ndim != 2 or p.shape[1] != domain.n_states:
-        raise ValueError(f"policies: expected shape (n, {domain.n_states}), got {p.shape}")
-    if p.size and (p.min() < 0 or p.max() >= domain.n_actions):
-        raise ValueError(f"policies: actions must be in [0, {domain.n_actions - 1}]")
-    return np.ascontiguousarray(p, dtype=np.int8)
+    return check_policies("policies", policies, domain)
 
 
 def _check_delta(delta, name: str = "delta") -> float:
