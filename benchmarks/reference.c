@@ -83,6 +83,12 @@ static int read_map(const char *path, Map *m) {
     return m->n_free < 2;
 }
 
+/* c + u kept inside [c, c + 1): c + u rounds up to c + 1 when u is within half an ulp of 1. */
+static inline double in_cell(int c, double u) {
+    double x = c + u;
+    return x >= c + 1.0 ? nextafter(c + 1.0, -INFINITY) : x;
+}
+
 /* Clip [*t0, *t1] of p + t d to lo <= p + t d < lo + 1 (slab test). */
 static inline void slab(double p, double d, int lo, double *t0, double *t1) {
     if (d == 0.0) { if (p < lo || p >= lo + 1.0) { *t0 = 1.0; *t1 = 0.0; } return; }
@@ -115,8 +121,8 @@ static double episode(const Map *m, int goal, double *Q, double eps, int H,
                       double alpha, double gamma, uint64_t *rng, int *steps) {
     int s;
     do s = m->free_cells[randint(rng, m->n_free)]; while (s == goal);
-    double x = (s % m->w) + uniform(rng);
-    double y = (s / m->w) + uniform(rng);
+    double x = in_cell(s % m->w, uniform(rng));
+    double y = in_cell(s / m->w, uniform(rng));
     for (int h = 0; h < H; h++) {
         double *q = Q + (size_t)s * A;
         int a = uniform(rng) < eps ? greedy(q, rng) : randint(rng, A);

@@ -137,6 +137,16 @@ def _start(free_cells, goal, st):
 
 
 @njit(inline="always")
+def in_cell(c, u):
+    """The coordinate c + u for u in [0, 1), kept inside [c, c + 1): in floating
+    point c + u rounds up to c + 1 when u is within half an ulp of 1."""
+    x = c + u
+    if x >= c + 1.0:
+        x = np.nextafter(c + 1.0, -np.inf)
+    return x
+
+
+@njit(inline="always")
 def _slab(p, d, lo, t0, t1):
     """Clip the parameter interval [t0, t1] of p + t d to lo <= p + t d < lo + 1."""
     if d == 0.0:
@@ -197,8 +207,8 @@ def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
     st, s = _start(free_cells, goal, st)
     st, u = uniform(st)
     st, v = uniform(st)
-    x = (s % ncols) + u
-    y = (s // ncols) + v
+    x = in_cell(s % ncols, u)
+    y = in_cell(s // ncols, v)
     psi_h = psi
     for h in range(H):
         follow_past = False

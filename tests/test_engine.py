@@ -473,3 +473,14 @@ def test_kernel_action_count_matches_the_domain():
 
     assert kernels.N_ACTIONS == len(domain.ACTIONS) == len(domain.MOVES) == len(kernels.DX)
     assert [(int(dx), int(dy)) for dx, dy in zip(kernels.DX, kernels.DY)] == list(domain.MOVES)
+
+
+def test_a_start_position_stays_inside_its_cell():
+    """c + u with u the largest double below 1 rounds to c + 1 for c >= 1; the
+    kernels' start position must stay in cell c (found by hypothesis)."""
+    u = np.nextafter(1.0, 0.0)
+    assert 2.0 + u == 3.0  # the floating-point trap itself
+    for c in (0, 1, 2, 17, 23):
+        x = kernels.in_cell(c, u)
+        assert c <= x < c + 1 and int(x) == c
+        assert kernels.in_cell(c, 0.25) == c + 0.25

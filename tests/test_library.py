@@ -332,3 +332,11 @@ def test_plpr_step_and_run_scratch_bad_input():
         plpr_step([], [], [], [], p)
     with pytest.raises(ValueError, match="^tasks"):
         run_scratch([], params=p)
+
+
+def test_learn_refuses_non_integer_library_actions():
+    """A float policy used to be cast to int8 before the check (1.7 became 1)."""
+    with pytest.raises(ValueError, match="^library: actions must be integers"):
+        learn(np.array([task("omega").state]), run_seeds(1, 1), as_strategy("random"),
+              QParams(episodes=2), library=np.full((1, S), 1.7), past_index=np.array([0]),
+              psi=1.0)

@@ -37,7 +37,7 @@ def _start(d: Domain, pick: int, u: float, v: float) -> tuple[float, float]:
     """A uniform position inside a free cell, as the kernels start episodes."""
     s = int(d.free_states[pick % len(d.free_states)])
     x, y = d.cell(s)
-    return x + u, y + v
+    return kernels.in_cell(x, u), kernels.in_cell(y, v)
 
 
 def _assert_inside_free_cell(d: Domain, x: float, y: float):
