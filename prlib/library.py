@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from .domain import OFFICE, Domain, check_policies
-from .results import ResultFileError, check_float, check_int, load_npz, save_npz
+from .exploration import QParams
+from .results import ResultFileError, check_float, check_int, load_npz, save_npz, seed_for
 
 #: Readings of W_Omega in Eq. 6 (NOTES.md): Table 2's running mean W_0, or the
 #: gain of the learned policy followed greedily after learning.
@@ -118,15 +119,10 @@ def plpr_update(W_max, W_omega, delta):
 
 
 @dataclass(frozen=True)
-class PLPRParams:
-    """Settings of PLPR (Table 3) and of the PRQ-Learning it runs (Sec. 6.3)."""
+class PLPRParams(QParams):
+    """Settings of PLPR (Table 3) and of the PRQ-Learning it runs (Sec. 6.3):
+    the Q-learning settings of :class:`QParams` (alpha, gamma, K, H) and these."""
 
-    episodes: int = 2000
-    """K, episodes per task."""
-    horizon: int = 100
-    """H, the most actions per episode."""
-    alpha: float = 0.05
-    gamma: float = 0.95
     psi: float = 1.0
     """pi-reuse psi (Sec. 6.1)."""
     nu: float = 0.95
@@ -145,10 +141,10 @@ class PLPRParams:
     """Episodes of the greedy evaluation (``w_omega="greedy"`` only)."""
 
     def __post_init__(self):
-        from .exploration import QParams, as_strategy
+        from .exploration import as_strategy
         from .reuse import check_reuse_params
 
-        QParams(self.alpha, self.gamma, self.episodes, self.horizon)
+        super().__post_init__()
         check_reuse_params(self.psi, self.nu)
         check_float("tau0", self.tau0, 0.0)
         check_float("dtau", self.dtau, 0.0)
@@ -158,15 +154,14 @@ class PLPRParams:
         check_int("eval_episodes", self.eval_episodes, 1)
 
     @property
-    def q(self):
-        from .exploration import QParams
-
+    def q(self) -> QParams:
+        """The Q-learning part alone."""
         return QParams(self.alpha, self.gamma, self.episodes, self.horizon)
 
 
 def _eval_seed(seed) -> np.uint64:
     """The seed of a task's greedy evaluation, derived from the task's own seed."""
-    return np.random.SeedSequence(int(seed), spawn_key=(1,)).generate_state(1, np.uint64)[0]
+    return seed_for(seed, 1)
 
 
 def policy_gains(policies, states, seeds, p: PLPRParams, domain: Domain = OFFICE,
@@ -275,8 +270,7 @@ def task_orders(n_tasks: int, executions: int, seed: int) -> np.ndarray:
 
 def _sequence_seed(seed: int, execution: int, delta: float, position: int) -> np.uint64:
     """The seed of one task of one sequence: the same whichever other deltas run."""
-    key = (1, int(execution), int(round(delta * 10000)), int(position))
-    return np.random.SeedSequence(seed, spawn_key=key).generate_state(1, np.uint64)[0]
+    return seed_for(seed, 1, execution, int(round(delta * 10000)), position)
 
 
 def run_plpr(tasks, deltas=(0.0, 0.25, 0.5, 0.75, 1.0), executions: int = 10,

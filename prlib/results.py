@@ -33,6 +33,14 @@ def run_seeds(root: int, runs: int, *key: int) -> np.ndarray:
                     dtype=np.uint64)
 
 
+def seed_for(root: int, *key: int, dtype=np.uint64):
+    """One seed derived from ``root`` and a key (e.g. execution, delta, task):
+    ``SeedSequence(root, spawn_key=key)``'s first word, independent of any
+    other key's."""
+    ss = np.random.SeedSequence(int(root), spawn_key=tuple(int(k) for k in key))
+    return ss.generate_state(1, dtype)[0]
+
+
 # ---------------------------------------------------------------- validation
 def check_int(name: str, value, low: int, high: int | None = None) -> int:
     """``value`` as an int in [low, high], or a ValueError naming ``name``."""

@@ -14,7 +14,7 @@ from . import kernels
 from .domain import OFFICE, Domain, Task, as_task, check_policies
 from .exploration import (QParams, Strategy, check_goals, egreedy_strategy, greedy_strategy,
                           learn, threads)
-from .results import LearningResult, check_float, check_int, run_seeds
+from .results import LearningResult, check_float, check_int, run_seeds, seed_for
 
 
 # ---------------------------------------------------------------- validation
@@ -419,4 +419,4 @@ def past_policies(seed: int = 2013, episodes: int = 50000, runs: int = 10, **kwa
 
 def _key(seed: int, *key: int) -> int:
     """A seed derived from ``seed`` and a key, for an independent stream."""
-    return int(np.random.SeedSequence(check_int("seed", seed, 0), spawn_key=key).generate_state(1)[0])
+    return int(seed_for(check_int("seed", seed, 0), *key, dtype=np.uint32))

@@ -33,7 +33,7 @@ import numpy as np
 
 from . import kernels
 from .domain import MOVES, OFFICE, Domain, as_task, check_policies
-from .exploration import QParams
+from .exploration import QParams, check_goals
 from .results import check_float, check_int, run_seeds
 from .reuse import follow_policies, reuse_runs
 
@@ -50,15 +50,7 @@ def _goal_states(goals, domain: Domain) -> np.ndarray:
     else:
         states = np.array([as_task(g, domain).state if not isinstance(g, (int, np.integer)) else int(g)
                            for g in goals], dtype=np.int64)
-    free = np.zeros(domain.n_states, bool)
-    free[domain.free_states] = True
-    if states.size and (states.min() < 0 or states.max() >= domain.n_states or not free[states].all()):
-        raise ValueError("goals: every goal must be a free cell of the domain")
-    return states
-
-
-def _check_policies(policies, domain: Domain) -> np.ndarray:
-    return check_policies("policies", policies, domain)
+    return check_goals(states, domain)
 
 
 def _check_delta(delta, name: str = "delta") -> float:
@@ -85,7 +77,7 @@ def policy_gain(policies, goals, episodes: int = 10000, runs: int = 10, seed: in
     """Gain of following policy i greedily on goal i (no learning, no exploration):
     pi-reuse with psi = 1, nu = 1, alpha = 0, ``episodes`` episodes from random
     starts split over ``runs`` streams.  Returns (mean, standard error) per policy."""
-    policies = _check_policies(policies, domain)
+    policies = check_policies("policies", policies, domain)
     states = _goal_states(goals, domain)
     if len(states) != len(policies):
         raise ValueError(f"goals: {len(states)} goals for {len(policies)} policies")
@@ -353,7 +345,7 @@ def reuse_gains(policies, rows, goals, samples: int = 100, K: int = 1, psi: floa
     the mean gain of a run.  Returns (mean, standard error) per pair (the
     error is NaN for a single run).
     """
-    policies = _check_policies(policies, domain)
+    policies = check_policies("policies", policies, domain)
     rows = np.asarray(rows, dtype=np.int64)
     states = _goal_states(goals, domain)
     if rows.shape != states.shape:
