@@ -14,6 +14,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .checks import check_int
+
 #: Map symbols: '-' wall, 'r' room, 'c' corridor, 'd' door.
 WALL, ROOM, CORRIDOR, DOOR = "-", "r", "c", "d"
 SYMBOLS = (WALL, ROOM, CORRIDOR, DOOR)
@@ -22,7 +24,7 @@ SYMBOLS = (WALL, ROOM, CORRIDOR, DOOR)
 ACTIONS = ("N", "E", "S", "W")
 MOVES = ((0, -1), (1, 0), (0, 1), (-1, 0))
 
-#: Goal cells of the tasks of Fig. 1 (``../shared/paper/office_map.txt``).
+#: Goal cells of the tasks of Fig. 1 (documented in the header of ``prlib/office.txt``).
 NAMED_GOALS = {
     "omega": (18, 1),
     "omega1": (15, 2),
@@ -253,10 +255,8 @@ def task_distribution(n: int = 50, seed: int = 2013, domain: Domain | None = Non
     Every room gets ``min_per_room`` goals; the rest go to rooms drawn with
     probability proportional to their free area.  Cells are drawn uniformly
     without replacement inside each room.  The paper does not list its 50
-    cells, so this is our reading (NOTES.md), reproducible from ``seed``.
+    cells, so this is our reading (docs/readings.md), reproducible from ``seed``.
     """
-    from .results import check_int
-
     d = domain or OFFICE
     n = check_int("n", n, 1)
     min_per_room = check_int("min_per_room", min_per_room, 0)

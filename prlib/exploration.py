@@ -1,10 +1,11 @@
 """Sec. 6: Q-learning from scratch with the paper's four exploration strategies.
 
-The strategies are small typed specs; the episode loop is
-:func:`prlib.kernels.episode`.  Epsilon follows the **paper's convention**:
-epsilon is the probability of the *greedy* action ("1-greedy" is fully
-greedy), and it grows from 0 by 0.0005 per episode.  Boltzmann draws
-P(a) proportional to exp(tau Q(s, a)), tau from 0, +5 per episode.
+Epsilon follows the **paper's convention**: epsilon is the probability of the
+*greedy* action ("1-greedy" is fully greedy); it starts at 0 and grows by
+``eps_step`` per episode.  Boltzmann draws P(a) proportional to
+exp(tau Q(s, a)), tau from 0, + ``tau_step`` per episode
+(:class:`prlib.config.ExplorationParams`).  The episode loop is
+:func:`prlib.kernels.learn_runs`; :func:`learn` is its one entry.
 """
 from __future__ import annotations
 
@@ -15,28 +16,13 @@ import numba
 import numpy as np
 
 from . import kernels
+from .checks import check_choice, check_float, check_int
+from .config import ExplorationParams, QParams, Readings
 from .domain import OFFICE, Domain, Task, as_task, check_policies
-from .results import LearningResult, check_float, check_int, run_seeds
+from .results import LearningResult, run_seeds
 
-
-@dataclass(frozen=True)
-class QParams:
-    """Q-learning settings shared by every algorithm (Sec. 6.3)."""
-
-    alpha: float = 0.05
-    """Learning rate of the Q update (Table 1)."""
-    gamma: float = 0.95
-    """Discount factor of Eq. 1 and of the Q update."""
-    episodes: int = 2000
-    """K, episodes per task."""
-    horizon: int = 100
-    """H, the most actions of an episode."""
-
-    def __post_init__(self):
-        check_float("alpha", self.alpha, 0.0, 1.0)
-        check_float("gamma", self.gamma, 0.0, 1.0)
-        check_int("episodes", self.episodes, 1)
-        check_int("horizon", self.horizon, 1)
+#: The four strategies of Fig. 2, in the paper's order.
+STRATEGY_NAMES = ("random", "1-greedy", "egreedy", "boltzmann")
 
 
 @dataclass(frozen=True)
@@ -64,42 +50,21 @@ class Strategy:
         check_float("dtau", self.dtau, 0.0)
 
 
-def random_strategy() -> Strategy:
-    """Acting uniformly at random, whatever Q says."""
-    return Strategy("random", kernels.RANDOM)
+def strategy(name: "Strategy | str", exploration: ExplorationParams = ExplorationParams()) -> Strategy:
+    """The strategy of Fig. 2 called ``name``, with the schedules of ``exploration``."""
+    if isinstance(name, Strategy):
+        return name
+    key = {"greedy": "1-greedy", "epsilon-greedy": "egreedy", "e-greedy": "egreedy"}.get(name, name)
+    check_choice("strategy", key, STRATEGY_NAMES)
+    return {"random": Strategy("random", kernels.RANDOM),
+            "1-greedy": Strategy("1-greedy", kernels.GREEDY),
+            "egreedy": Strategy("egreedy", kernels.EGREEDY, deps=exploration.eps_step),
+            "boltzmann": Strategy("boltzmann", kernels.BOLTZMANN, dtau=exploration.tau_step)}[key]
 
 
-def greedy_strategy() -> Strategy:
-    """Fully greedy ("1-greedy"); ties broken uniformly at random."""
-    return Strategy("1-greedy", kernels.GREEDY)
-
-
-def egreedy_strategy(eps0: float = 0.0, deps: float = 0.0005) -> Strategy:
-    """Greedy with probability epsilon, random otherwise (paper's convention)."""
-    return Strategy("egreedy", kernels.EGREEDY, eps0=eps0, deps=deps)
-
-
-def boltzmann_strategy(tau0: float = 0.0, dtau: float = 5.0) -> Strategy:
-    """Softmax over Q with temperature parameter tau (multiplies Q)."""
-    return Strategy("boltzmann", kernels.BOLTZMANN, tau0=tau0, dtau=dtau)
-
-
-#: The four strategies of Fig. 2, with the paper's schedules.
-STRATEGIES = {
-    "random": random_strategy(),
-    "1-greedy": greedy_strategy(),
-    "egreedy": egreedy_strategy(),
-    "boltzmann": boltzmann_strategy(),
-}
-
-
-def as_strategy(s: Strategy | str) -> Strategy:
-    if isinstance(s, Strategy):
-        return s
-    key = {"greedy": "1-greedy", "epsilon-greedy": "egreedy", "e-greedy": "egreedy"}.get(s, s)
-    if key not in STRATEGIES:
-        raise ValueError(f"strategy: unknown strategy {s!r}; known are {', '.join(STRATEGIES)}")
-    return STRATEGIES[key]
+def dynamics(readings) -> tuple[int, int]:
+    """The kernels' ints for the readings of the dynamics: (gain_shift, wall_rule)."""
+    return (kernels.GAIN_SHIFTS.index(readings.gain), kernels.WALL_RULES.index(readings.wall))
 
 
 @contextmanager
@@ -132,10 +97,10 @@ def check_goals(goals, domain: Domain) -> np.ndarray:
 
 
 def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
-          domain: Domain = OFFICE, library: np.ndarray | None = None,
-          past_index: np.ndarray | None = None, psi: float = 0.0, nu: float = 1.0,
-          eps_from_psi: bool = False, Q0: np.ndarray | None = None,
-          n_threads: int | None = None) -> LearningResult:
+          readings: Readings = Readings(), domain: Domain = OFFICE,
+          library: np.ndarray | None = None, past_index: np.ndarray | None = None,
+          psi: float = 0.0, nu: float = 1.0, eps_from_psi: bool = False,
+          Q0: np.ndarray | None = None, n_threads: int | None = None) -> LearningResult:
     """Run ``len(seeds)`` learning runs; run r learns goal state ``goals[r]``.
 
     The one entry to :func:`prlib.kernels.learn_runs`: Q-learning with
@@ -161,28 +126,28 @@ def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
         raise ValueError(f"Q0: expected shape {(runs, S, A)}, got {Q.shape}")
     gains = np.zeros((runs, q.episodes))
     steps = np.zeros((runs, q.episodes), dtype=np.int32)
+    gain_shift, wall_rule = dynamics(readings)
     with threads(n_threads):
         kernels.learn_runs(seeds, goals, domain.wall, domain.free_states, strategy.rule,
                            strategy.eps0, strategy.deps, strategy.tau0, strategy.dtau,
-                           q.episodes, q.horizon, q.alpha, q.gamma, library, past_index,
-                           psi, nu, eps_from_psi, Q, gains, steps)
+                           q.episodes, q.horizon, q.alpha, q.gamma, gain_shift, wall_rule,
+                           library, past_index, psi, nu, eps_from_psi, Q, gains, steps)
     return LearningResult(gains, steps, Q)
 
 
-def q_learning(task: Task | str, strategy: Strategy | str = "egreedy", runs: int = 10,
-               seed: int = 0, episodes: int = 2000, horizon: int = 100,
-               alpha: float = 0.05, gamma: float = 0.95, domain: Domain | None = None,
-               n_threads: int | None = None) -> LearningResult:
+def q_learning(task: Task | str, strategy_name: Strategy | str = "egreedy", runs: int = 10,
+               seed: int = 0, q: QParams = QParams(), readings: Readings = Readings(),
+               exploration: ExplorationParams = ExplorationParams(),
+               domain: Domain | None = None, n_threads: int | None = None) -> LearningResult:
     """Q-learning from scratch on one task (Sec. 6, Fig. 2), ``runs`` times.
 
     Q starts at 0; each run has its own random stream derived from ``seed``.
     """
     t = as_task(task, domain)
-    s = as_strategy(strategy)
-    q = QParams(alpha=alpha, gamma=gamma, episodes=episodes, horizon=horizon)
+    s = strategy(strategy_name, exploration)
     runs = check_int("runs", runs, 1)
-    res = learn(np.full(runs, t.state), run_seeds(seed, runs), s, q, domain=t.domain,
+    res = learn(np.full(runs, t.state), run_seeds(seed, runs), s, q, readings, domain=t.domain,
                 n_threads=n_threads)
     res.params = {"algorithm": "q_learning", "task": list(t.goal), "strategy": asdict(s),
-                  "runs": runs, "seed": seed, **asdict(q)}
+                  "runs": runs, "seed": seed, **asdict(q), **asdict(readings)}
     return res

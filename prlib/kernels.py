@@ -14,8 +14,12 @@ results do not depend on how many threads share the runs.
 Conventions kept everywhere:
 
 * The gain of an episode that reaches the goal on its h-th action
-  (h = 1 .. H) is ``gamma ** (h - 1)`` (Eq. 1 with its sum starting at h = 0
-  for the first action); an episode that does not reach the goal gains 0.
+  (h = 1 .. H) is ``gamma ** (h - 1 + gain_shift)``: ``gain_shift`` 0 is Eq. 1
+  with its sum starting at h = 0 for the first action, 1 counts from h = 1 as
+  Table 1 does (:class:`prlib.config.Readings`, ``gain``); an episode that does
+  not reach the goal gains 0.
+* ``wall_rule`` says how a wall blocks a move (:data:`PATH` or :data:`ENDPOINT`,
+  the ``wall`` reading).
 * Exploration rules use the paper's epsilon: the probability of acting
   *greedily* (Sec. 6).
 * The goal is terminal: its Q-target is the reward alone.
@@ -26,6 +30,13 @@ from numba import njit, prange
 # Action-selection rules (Sec. 6).
 RANDOM, GREEDY, EGREEDY, BOLTZMANN = 0, 1, 2, 3
 RULE_NAMES = ("random", "greedy", "egreedy", "boltzmann")
+
+# The readings the kernels honour (prlib.config.Readings), as the ints they take.
+PATH, ENDPOINT = 0, 1           # wall: the whole path of a move, or its end cell only
+WALL_RULES = ("path", "endpoint")
+GAIN_SHIFTS = ("h-1", "h")      # gain: gamma ** (h - 1 + shift)
+SAMPLE, ARGMAX = 0, 1           # Eq. 4: draw from P, or take its arg max (ties at random)
+EQ4_CHOICES = ("sample", "argmax")
 
 N_ACTIONS = 4  # N, E, S, W: a compile-time constant, so the action loops unroll
 NOISE = 0.2  # U(-0.2, 0.2) on both coordinates after every move (Sec. 6)
@@ -128,7 +139,7 @@ def _select(Q, s, rule, eps, tau, st):
 
 @njit(inline="always")
 def _start(free_cells, goal, st):
-    """A uniform free cell other than the goal (NOTES.md, start position).
+    """A uniform free cell other than the goal (the start of an episode, docs/readings.md).
     The caller guarantees one exists (prlib.exploration.check_goals)."""
     while True:
         st, i = randint(st, free_cells.shape[0])
@@ -168,11 +179,12 @@ def _crosses(x0, y0, x1, y1, cx, cy):
 
 
 @njit(inline="always")
-def _move(wall, x, y, a, st):
+def _move(wall, x, y, a, wall_rule, st):
     """Unit move plus U(-0.2, 0.2) noise per coordinate (Sec. 6).  Walls block
-    the motion: a move whose straight path ends in, or passes through, a wall
-    cell or leaves the map keeps the robot where it was.  (A move is up to 1.2
-    long, so checking the end point alone would let it jump a one-cell wall.)"""
+    the motion: a move that ends in a wall cell or off the map keeps the robot
+    where it was, and so, under ``wall_rule == PATH``, does one whose straight
+    path passes through a wall cell.  (A move is up to 1.2 long: checking the
+    end point alone, ``ENDPOINT``, lets it jump a one-cell wall.)"""
     st, u = uniform(st)
     st, v = uniform(st)
     nx = x + DX[a] + (2.0 * u - 1.0) * NOISE
@@ -183,7 +195,7 @@ def _move(wall, x, y, a, st):
     if cy >= wall.shape[0] or cx >= wall.shape[1] or wall[cy, cx]:
         return st, x, y
     sx, sy = int(x), int(y)
-    if abs(cx - sx) + abs(cy - sy) > 1:
+    if wall_rule == PATH and abs(cx - sx) + abs(cy - sy) > 1:
         # Only a path that ends beyond the 4-neighbours can cross a third cell.
         for gy in range(min(sy, cy), max(sy, cy) + 1):
             for gx in range(min(sx, cx), max(sx, cx) + 1):
@@ -194,14 +206,15 @@ def _move(wall, x, y, a, st):
 
 @njit(inline="always")
 def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
-             eps_from_psi, H, alpha, gamma, st):
+             eps_from_psi, H, alpha, gamma, gain_shift, wall_rule, st):
     """One Q-learning episode (the inner loop of Table 1).
 
     At step h (h = 0 .. H-1) the past policy ``past`` is followed with
     probability psi_h = psi * nu**h; otherwise ``rule`` picks the action, with
     epsilon = 1 - psi_h when ``eps_from_psi`` (Sec. 6.1), else ``eps``.  With
     ``psi = 0`` this is a plain episode of the rule.  Q is updated in place
-    after every step.  Returns (state, discounted gain, steps taken).
+    after every step (``alpha = 0``: no learning).  Returns (state, discounted
+    gain, steps taken).
     """
     ncols = wall.shape[1]
     st, s = _start(free_cells, goal, st)
@@ -220,11 +233,11 @@ def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
         else:
             e = 1.0 - psi_h if eps_from_psi else eps
             st, a = _select(Q, s, rule, e, tau, st)
-        st, x, y = _move(wall, x, y, a, st)
+        st, x, y = _move(wall, x, y, a, wall_rule, st)
         s2 = int(y) * ncols + int(x)
         if s2 == goal:
             Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * 1.0
-            return st, gamma ** h, h + 1
+            return st, gamma ** (h + gain_shift), h + 1
         best = Q[s2, 0]
         for b in range(1, N_ACTIONS):
             best = max(best, Q[s2, b])
@@ -236,8 +249,8 @@ def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
 
 @njit(parallel=True, cache=True)
 def learn_runs(seeds, goals, wall, free_cells, rule, eps0, deps, tau0, dtau,
-               K, H, alpha, gamma, library, past_index, psi, nu, eps_from_psi,
-               Q, gains, steps):
+               K, H, alpha, gamma, gain_shift, wall_rule, library, past_index, psi, nu,
+               eps_from_psi, Q, gains, steps):
     """``len(seeds)`` independent learning runs of K episodes each.
 
     Run r learns task ``goals[r]`` starting from ``Q[r]`` (updated in place),
@@ -254,9 +267,43 @@ def learn_runs(seeds, goals, wall, free_cells, rule, eps0, deps, tau0, dtau,
             eps = min(eps0 + k * deps, 1.0)
             tau = tau0 + k * dtau
             st, g, n = _episode(wall, free_cells, goals[r], Q[r], past, run_psi, nu,
-                                rule, eps, tau, eps_from_psi, H, alpha, gamma, st)
+                                rule, eps, tau, eps_from_psi, H, alpha, gamma,
+                                gain_shift, wall_rule, st)
             gains[r, k] = g
             steps[r, k] = n
+
+
+@njit(inline="always")
+def _draw(P, n, st):
+    """An index j < n drawn with probability P[j]."""
+    st, u = uniform(st)
+    for i in range(n - 1):
+        u -= P[i]
+        if u < 0.0:
+            return st, i
+    return st, n - 1
+
+
+@njit(inline="always")
+def _arg_max(P, n, st):
+    """arg max_j P[j] over j < n, ties broken uniformly at random."""
+    best = P[0]
+    n_best = 1
+    for j in range(1, n):
+        if P[j] > best:
+            best = P[j]
+            n_best = 1
+        elif P[j] == best:
+            n_best += 1
+    pick = 0
+    if n_best > 1:
+        st, pick = randint(st, n_best)
+    for j in range(n):
+        if P[j] == best:
+            if pick == 0:
+                return st, j
+            pick -= 1
+    return st, 0  # unreachable
 
 
 @njit(inline="always")
@@ -275,18 +322,21 @@ def softmax(W, n, tau, out):
 
 @njit(parallel=True, cache=True)
 def prq_runs(seeds, goals, wall, free_cells, library, lib_size, tau0, dtau,
-             K, H, psi, nu, alpha, gamma, Q, gains, steps, chosen, W, U,
-             W_trace, P_trace):
+             K, H, psi, nu, alpha, gamma, gain_shift, wall_rule, choice, w_window,
+             Q, gains, steps, chosen, W, U, W_trace, P_trace):
     """PRQ-Learning (Table 2), one independent run per seed.
 
     Run r learns ``goals[r]`` reusing ``library[r, :lib_size[r]]``.  Index 0 of
     ``W``/``U`` is the policy being learned, index i the i-th library policy.
-    Each episode samples Pi_k from the softmax of Eq. 4 (tau = tau0 + k dtau):
-    k = 0 runs a fully greedy Q-learning episode, k > 0 a one-episode pi-reuse
-    of that policy with epsilon = 1 - psi_h.  Then W_k <- (W_k U_k + R)/(U_k + 1),
-    U_k <- U_k + 1.  ``W_trace[r, k]`` holds W after episode k and
-    ``P_trace[r, k]`` the probabilities it was chosen with; pass arrays with
-    0 episodes to skip the traces.
+    Each episode picks Pi_k by the softmax P of Eq. 4 (tau = tau0 + k dtau):
+    drawn from P (``choice == SAMPLE``) or its arg max, ties at random
+    (``ARGMAX``).  k = 0 runs a fully greedy Q-learning episode, k > 0 a
+    one-episode pi-reuse of that policy with epsilon = 1 - psi_h.  Then
+    W_k <- (W_k U_k + R)/(U_k + 1), U_k <- U_k + 1, except that with
+    ``w_window > 0`` W_0 weighs the recent episodes of Pi_Omega: once U_0 >=
+    w_window, W_0 <- W_0 + (R - W_0) / w_window (the ``greedy`` reading of W_Omega).
+    ``W_trace[r, k]`` holds W after episode k and ``P_trace[r, k]`` the
+    probabilities it was chosen with; pass arrays with 0 episodes to skip them.
     """
     trace = W_trace.shape[1] > 0
     for r in prange(seeds.shape[0]):
@@ -295,20 +345,22 @@ def prq_runs(seeds, goals, wall, free_cells, library, lib_size, tau0, dtau,
         P = np.empty(n)
         for k in range(K):
             softmax(W[r], n, tau0 + k * dtau, P)
-            st, u = uniform(st)
-            j = n - 1
-            for i in range(n - 1):
-                u -= P[i]
-                if u < 0.0:
-                    j = i
-                    break
+            if choice == SAMPLE:
+                st, j = _draw(P, n, st)
+            else:
+                st, j = _arg_max(P, n, st)
             if j == 0:
                 st, g, m = _episode(wall, free_cells, goals[r], Q[r], library[r, 0], 0.0, nu,
-                                    GREEDY, 1.0, 0.0, False, H, alpha, gamma, st)
+                                    GREEDY, 1.0, 0.0, False, H, alpha, gamma, gain_shift,
+                                    wall_rule, st)
             else:
                 st, g, m = _episode(wall, free_cells, goals[r], Q[r], library[r, j - 1], psi,
-                                    nu, EGREEDY, 0.0, 0.0, True, H, alpha, gamma, st)
-            W[r, j] = (W[r, j] * U[r, j] + g) / (U[r, j] + 1.0)
+                                    nu, EGREEDY, 0.0, 0.0, True, H, alpha, gamma, gain_shift,
+                                    wall_rule, st)
+            if j == 0 and w_window > 0 and U[r, 0] >= w_window:
+                W[r, 0] += (g - W[r, 0]) / w_window  # an exponential window of recent episodes
+            else:
+                W[r, j] = (W[r, j] * U[r, j] + g) / (U[r, j] + 1.0)  # Table 2
             U[r, j] += 1.0
             gains[r, k] = g
             steps[r, k] = m
@@ -323,10 +375,23 @@ def prq_runs(seeds, goals, wall, free_cells, library, lib_size, tau0, dtau,
 # one-element uint64 array holding the state, advanced in place.
 
 @njit
-def move(wall, x, y, a, rng):
+def move(wall, x, y, a, wall_rule, rng):
     """:func:`_move` from Python: returns the new position (x, y)."""
-    rng[0], nx, ny = _move(wall, x, y, a, rng[0])
+    rng[0], nx, ny = _move(wall, x, y, a, wall_rule, rng[0])
     return nx, ny
+
+
+@njit
+def choose(W, choice, tau, rng):
+    """Eq. 4's choice from Python: the index drawn (or arg max) from softmax(tau W)."""
+    n = W.shape[0]
+    P = np.empty(n)
+    softmax(W, n, tau, P)
+    if choice == SAMPLE:
+        rng[0], j = _draw(P, n, rng[0])
+    else:
+        rng[0], j = _arg_max(P, n, rng[0])
+    return j
 
 
 @njit
@@ -345,8 +410,8 @@ def start_state(free_cells, goal, rng):
 
 @njit
 def episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
-            eps_from_psi, H, alpha, gamma, rng):
+            eps_from_psi, H, alpha, gamma, gain_shift, wall_rule, rng):
     """:func:`_episode` from Python: returns (discounted gain, steps)."""
     rng[0], g, n = _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
-                            eps_from_psi, H, alpha, gamma, rng[0])
+                            eps_from_psi, H, alpha, gamma, gain_shift, wall_rule, rng[0])
     return g, n

@@ -8,7 +8,6 @@ version or parameters differ from the ones asked for.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import os
 import tempfile
@@ -18,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .checks import check_int
 
 FORMAT = "prlib-npz-1"
 
@@ -25,55 +25,14 @@ FORMAT = "prlib-npz-1"
 # ---------------------------------------------------------------- seeds
 def run_seeds(root: int, runs: int, *key: int) -> np.ndarray:
     """One 64-bit seed per run, derived from ``root`` (and an optional key
-    such as (execution, task)) with ``numpy.random.SeedSequence``."""
+    such as (execution, task)) with ``numpy.random.SeedSequence``: the seeds of
+    the library functions that take an int ``seed``.  (The paper's experiments
+    use named streams instead, :mod:`prlib.streams`.)"""
     root = check_int("seed", root, 0)
     runs = check_int("runs", runs, 1)
     ss = np.random.SeedSequence(entropy=root, spawn_key=tuple(int(k) for k in key))
     return np.array([c.generate_state(1, np.uint64)[0] for c in ss.spawn(runs)],
                     dtype=np.uint64)
-
-
-def seed_for(root: int, *key: int, dtype=np.uint64):
-    """One seed derived from ``root`` and a key (e.g. execution, delta, task):
-    ``SeedSequence(root, spawn_key=key)``'s first word, independent of any
-    other key's."""
-    ss = np.random.SeedSequence(int(root), spawn_key=tuple(int(k) for k in key))
-    return ss.generate_state(1, dtype)[0]
-
-
-# ---------------------------------------------------------------- validation
-def check_int(name: str, value, low: int, high: int | None = None) -> int:
-    """``value`` as an int in [low, high], or a ValueError naming ``name``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        if isinstance(value, (float, np.floating)) and float(value).is_integer():
-            value = int(value)
-        else:
-            raise ValueError(f"{name}: expected an integer, got {value!r}")
-    value = int(value)
-    if value < low or (high is not None and value > high):
-        rng = f"[{low}, {high}]" if high is not None else f">= {low}"
-        raise ValueError(f"{name}: must be an integer {rng}, got {value}")
-    return value
-
-
-def check_float(name: str, value, low: float | None = None, high: float | None = None,
-                low_open: bool = False, high_open: bool = False) -> float:
-    """``value`` as a finite float in the interval, or a ValueError naming ``name``."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {value!r}") from None
-    bad = not np.isfinite(v)
-    if low is not None:
-        bad |= v <= low if low_open else v < low
-    if high is not None:
-        bad |= v >= high if high_open else v > high
-    if bad:
-        lo = "-inf" if low is None else f"{low}"
-        hi = "inf" if high is None else f"{high}"
-        interval = f"{'(' if low_open or low is None else '['}{lo}, {hi}{')' if high_open or high is None else ']'}"
-        raise ValueError(f"{name}: must be in {interval}, got {value!r}")
-    return v
 
 
 # ---------------------------------------------------------------- results
@@ -141,27 +100,6 @@ def mean_ci(x: np.ndarray, axis: int = 0, level: float = 0.95):
 
 
 # ---------------------------------------------------------------- files
-def code_hash() -> str:
-    """A hash of the package's source (every module and the map): a cached
-    result is reused only by the code that computed it."""
-    from pathlib import Path as _P
-
-    h = hashlib.sha256()
-    pkg = _P(__file__).parent
-    for f in sorted(pkg.glob("*.py")) + [pkg / "office.txt"]:
-        h.update(f.name.encode() + b"\0" + f.read_bytes())
-    return h.hexdigest()[:12]
-
-
-_CODE_HASH = code_hash()
-
-
-def params_key(params: dict) -> str:
-    """A short hash of the parameters, the package version and its source code."""
-    blob = _canonical({"version": __version__, "code": _CODE_HASH, "params": params})
-    return hashlib.sha256(blob.encode()).hexdigest()[:16]
-
-
 def _atomic_write(path: Path, write) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -257,27 +195,3 @@ def _json_default(o):
     if isinstance(o, np.ndarray):
         return o.tolist()
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
-
-
-def cached(name: str, params: dict, compute, refresh: bool = False) -> dict:
-    """The arrays of experiment ``name`` at ``params``, computed at most once.
-
-    Looks for ``<cache>/<name>-<key>.npz`` where the key hashes ``params`` and
-    the package version.  A file from other parameters or another version is
-    never reused; a corrupt or truncated one is reported (a warning) and
-    recomputed.  ``compute()`` returns a dict of arrays; it is saved
-    atomically, so an interrupted run leaves either the whole file or none.
-    """
-    import warnings
-
-    from .paths import cache_dir
-
-    path = cache_dir() / f"{name}-{params_key(params)}.npz"
-    if path.exists() and not refresh:
-        try:
-            return load_npz(path, params)[0]
-        except ResultFileError as exc:
-            warnings.warn(f"cache: {exc}; recomputing", stacklevel=2)
-    arrays = compute()
-    save_npz(path, arrays, params)
-    return {k: np.asarray(v) for k, v in arrays.items()}

@@ -1,0 +1,155 @@
+"""The paper's claims and their verdicts, one module per section:
+
+* :mod:`prlib.claims.sec6`  C1-C4 (Fig. 2)       · :mod:`prlib.claims.sec61` C5 (Fig. 3)
+* :mod:`prlib.claims.sec62` C6-C9 (Figs. 4, 5)   · :mod:`prlib.claims.sec63` C10-C13 (Figs. 7-9)
+* :mod:`prlib.claims.sec52` C14, C15 (Theorems 1-3) · :mod:`prlib.claims.beyond` B1, B2, ... (ours)
+
+Each claim is one function whose docstring states its rule, fixed from the
+paper's words before the result was seen; :func:`prlib.claims.rules.judge`
+applies a rule under each reading.  docs/claims.md lists them all.  A
+notebook writes its records with :func:`write_section`; ``make reproduce``
+merges them into ``figures/claims.json`` (:func:`merge`).
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..paths import figures_dir
+from ..results import save_json
+
+#: The verdicts.  "premises not met": a theorem whose premises do not hold in this
+#: domain, so the domain does not test it; "finding": a result of ours, beyond the paper.
+VERDICTS = ("reproduced", "not reproduced", "reproduced under another reading",
+            "premises not met", "finding")
+
+#: id -> (section, figure, the paper's words, the paper's value in short).
+CLAIMS = {
+    "C1": ("Sec. 6", "Fig. 2", "Acting randomly, the average gain stays almost 0.", "≈ 0"),
+    "C2": ("Sec. 6", "Fig. 2", "Fully greedy (1-greedy) rises slowly, to almost 0.1.", "≈ 0.1"),
+    "C3": ("Sec. 6", "Fig. 2", "Boltzmann offers no significant improvement (over 1-greedy).",
+           "Boltzmann ≈ 1-greedy"),
+    "C4": ("Sec. 6", "Fig. 2", "ε-greedy gives the highest average gain at the end of learning.",
+           "ε-greedy highest"),
+    "C5": ("Sec. 6.1", "Fig. 3", "With H = 100, ψ = 1, υ = 0.95 the past policy dominates the first "
+           "steps of an episode, and only the new policy is exploited in the last ones.",
+           "past policy first, new policy last"),
+    "C6": ("Sec. 6.2", "Fig. 4", "With a very similar policy in the library (L2 with Π₁, L3 with Π₅), "
+           "the average gain exceeds 0.1 within 500 episodes and 0.25 at the end.",
+           "> 0.1 by episode 500, > 0.25 at the end"),
+    "C7": ("Sec. 6.2", "Fig. 4", "With no similar policy (L1 = {Π₂, Π₃, Π₄}) the curve is like "
+           "learning from scratch with 1-greedy: reuse does no harm.", "L1 ≈ 1-greedy"),
+    "C8": ("Sec. 6.2", "Fig. 5", "Reusing L3: W₂, W₃, W₄ settle below 0.05 while W₅ rises to about "
+           "0.15; W_Ω passes 0.3 by episode 500.", "W₂₋₄ < 0.05, W₅ ≈ 0.15, W_Ω(500) > 0.3"),
+    "C9": ("Sec. 6.2", "Fig. 5", "P(Πᵢ) all start at 0.2; P(Π₅) grows, the other past policies go "
+           "to 0; P(Π_Ω) is the largest after about 400 episodes and then reaches 1.",
+           "P(Π_Ω) largest after ≈ 400, then 1"),
+    "C10": ("Sec. 6.3", "Fig. 7", "δ = 0 keeps one policy; δ = 0.25 keeps about 14 core-policies "
+            "(the domain has 15 rooms); the library grows with δ; δ = 1 keeps almost all 50.",
+            "1, ≈ 14, growing, ≈ 50"),
+    "C11": ("Sec. 6.3", "Fig. 8", "With δ = 0.25, most rooms hold one and only one core-policy.",
+            "most of 15 rooms: one"),
+    "C12": ("Sec. 6.3", "Fig. 9a", "For δ ∈ {0.25, 0.5, 0.75, 1} the average gain rises above 0.2, "
+            "with no significant differences among them; δ = 0 stays around 0.16.",
+            "δ ≥ 0.25: > 0.2 alike; δ = 0: ≈ 0.16"),
+    "C13": ("Sec. 6.3", "Fig. 9b", "Learning the 50 tasks from scratch, every strategy stabilises "
+            "around 0.12: PLPR nearly doubles it, and even δ = 0 beats it.",
+            "scratch ≈ 0.12; PLPR ≈ 2×"),
+    "C14": ("Sec. 5.2", "Thm. 1–2", "PLPR builds a δ-Basis-Library when PRQ-Learning is properly "
+            "executed and the reuse distance is symmetric (check each condition, and the result, "
+            "empirically).", "a δ-Basis-Library"),
+    "C15": ("Sec. 5.2", "Thm. 3", "Reusing a δ-Basis-Library, the gain on a new task is above "
+            "η δ W*_Ω.", "W_Ω > η δ W*_Ω"),
+}
+
+#: Findings of ours beyond the paper (id -> (section, figure, statement)), registered by
+#: :mod:`prlib.claims.beyond`.
+FINDINGS: dict = {}
+
+
+def claim(cid: str, measured: dict, verdict: str, evidence: str, ours: str = "",
+          readings: dict | None = None) -> dict:
+    """One claims.json record.  ``measured`` holds the numbers behind the verdict,
+    ``ours`` the short value beside the paper's, ``readings`` whether the rule passed
+    under each reading it was applied to (the first is the run's own)."""
+    if cid in CLAIMS:
+        section, figure, words, paper = CLAIMS[cid]
+    elif cid in FINDINGS:
+        section, figure, words = FINDINGS[cid]
+        paper = "—"
+    else:
+        raise ValueError(f"claim id: unknown {cid!r}; known are {', '.join([*CLAIMS, *FINDINGS])}")
+    if verdict not in VERDICTS:
+        raise ValueError(f"verdict: must be one of {VERDICTS}, got {verdict!r}")
+    if (verdict == "finding") != (cid in FINDINGS):
+        raise ValueError(f"verdict: {cid} is {'ours' if cid in FINDINGS else 'the paper'}'s; "
+                         f"'finding' is the verdict of our own results only")
+    rec = {"id": cid, "section": section, "figure": figure, "claim": words, "paper": paper,
+           "ours": str(ours), "verdict": verdict, "evidence": str(evidence),
+           "measured": _plain(measured)}
+    if readings is not None:
+        rec["readings"] = {str(k): bool(v) for k, v in readings.items()}
+    return rec
+
+
+def _plain(x):
+    """Numbers rounded to 4 decimals, numpy types to Python ones (stable JSON)."""
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, np.ndarray):
+        return [_plain(v) for v in x.tolist()]
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return round(float(x), 4)
+    return x
+
+
+def sections_dir() -> Path:
+    p = figures_dir() / "claims"
+    p.mkdir(parents=True, exist_ok=True)
+    return p
+
+
+def write_section(section: str, records: list[dict]) -> Path:
+    """Write one notebook's claims to ``<figures>/claims/<section>.json``."""
+    return save_json(sections_dir() / f"{section}.json", records)
+
+
+def merge() -> list[dict]:
+    """Merge every section into ``<figures>/claims.json``, ordered by claim id."""
+    records = {}
+    for f in sorted(sections_dir().glob("*.json")):
+        for r in json.loads(f.read_text()):
+            records[r["id"]] = r
+    order = [*CLAIMS, *sorted(k for k in records if k not in CLAIMS)]
+    merged = [records[c] for c in order if c in records]
+    save_json(figures_dir() / "claims.json", merged)
+    return merged
+
+
+def table(records: list[dict], extra: dict | None = None) -> str:
+    """A Markdown table of the verdicts: paper | ours | verdict.  ``extra`` maps a
+    column title to {claim id: text} (e.g. the verdicts at 100 repetitions)."""
+    extra = extra or {}
+    head = "| id | figure | the paper | ours | verdict |" + "".join(f" {t} |" for t in extra)
+    lines = [head, "|" + " --- |" * (5 + len(extra))]
+    for r in records:
+        cells = [r["id"], r["figure"], r.get("paper", ""), r.get("ours", ""), r["verdict"]]
+        cells += [col.get(r["id"], "") for col in extra.values()]
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
+    return "\n".join(lines)
+
+
+def show(records: list[dict]):
+    """The verdicts as a small table (a pandas DataFrame) for notebooks."""
+    import pandas as pd
+
+    return pd.DataFrame([{k: r.get(k, "") for k in ("id", "paper", "ours", "verdict")}
+                         for r in records]).set_index("id")

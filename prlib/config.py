@@ -1,0 +1,348 @@
+"""One typed configuration of every experiment: the paper's settings, our own
+measurement settings, and the :class:`Readings` of every choice the paper leaves open.
+
+Each setting is declared once, here, with a docstring citing where it comes
+from.  ``params/*.yaml`` and the notebooks' parameter cells use *flat* keys
+(``runs``, ``episodes``, ``wall`` ...): every field name is unique across the
+sections, so a flat key names exactly one field (:data:`KEYS`).
+:func:`load` reads a params file and :func:`from_flat` a dict; both refuse an
+unknown key (listing the known ones) and a bad value (naming the key and its
+allowed range).
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+
+from .checks import check_choice, check_delta, check_float, check_int
+
+
+class ConfigError(ValueError):
+    """A params file or parameter that cannot be used; the message is one line."""
+
+
+def _validate(obj) -> None:
+    """Check every field of a section against its ``meta`` (kind and range)."""
+    for f in fields(obj):
+        kind, *rng = f.metadata.get("check", (None,))
+        v = getattr(obj, f.name)
+        if kind == "int":
+            v = check_int(f.name, v, *rng)
+        elif kind == "float":
+            v = check_float(f.name, v, *rng)
+        elif kind == "choice":
+            v = check_choice(f.name, v, rng[0])
+        elif kind == "deltas":
+            if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__") or not len(v):
+                raise ValueError(f"{f.name}: expected a non-empty list of numbers in [0, 1], got {v!r}")
+            v = tuple(check_delta(d, f"{f.name}[{i}]") for i, d in enumerate(v))
+        elif kind == "ints":
+            if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__") or not len(v):
+                raise ValueError(f"{f.name}: expected a non-empty list of integers >= {rng[0]}, got {v!r}")
+            v = tuple(check_int(f"{f.name}[{i}]", x, rng[0]) for i, x in enumerate(v))
+        elif kind == "names":
+            if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__") or not len(v):
+                raise ValueError(f"{f.name}: expected a non-empty list of names from {rng[0]}, got {v!r}")
+            v = tuple(check_choice(f"{f.name}[{i}]", x, rng[0]) for i, x in enumerate(v))
+        object.__setattr__(obj, f.name, v)
+
+
+def _f(default, kind, *rng):
+    return field(default=default, metadata={"check": (kind, *rng)})
+
+
+class _Section:
+    def __post_init__(self):
+        _validate(self)
+
+
+# ------------------------------------------------------------------ the algorithms
+@dataclass(frozen=True)
+class QParams(_Section):
+    """Q-learning, shared by every algorithm (Sec. 6.3)."""
+
+    alpha: float = _f(0.05, "float", 0.0, 1.0)
+    """Learning rate of the Q update (Sec. 6.3: alpha = 0.05)."""
+    gamma: float = _f(0.95, "float", 0.0, 1.0)
+    """Discount of Eq. 1 and of the Q update (Sec. 6.3: gamma = 0.95)."""
+    episodes: int = _f(2000, "int", 1)
+    """K, episodes per task (Sec. 6.3: 2000)."""
+    horizon: int = _f(100, "int", 1)
+    """H, the most actions of an episode (Sec. 6.3: 100)."""
+
+
+@dataclass(frozen=True)
+class ExplorationParams(_Section):
+    """The schedules of the exploration strategies of Fig. 2 (Sec. 6)."""
+
+    eps_step: float = _f(0.0005, "float", 0.0, 1.0)
+    """epsilon-greedy: epsilon (the probability of the *greedy* action) starts at 0 and
+    grows by this much per episode (Sec. 6: 0.0005)."""
+    tau_step: float = _f(5.0, "float", 0.0)
+    """Boltzmann: tau starts at 0 and grows by this much per episode (Sec. 6: 5)."""
+
+
+@dataclass(frozen=True)
+class ReuseParams(_Section):
+    """pi-reuse (Table 1, Sec. 6.1)."""
+
+    psi: float = _f(1.0, "float", 0.0, 1.0)
+    """psi, the probability of following the past policy at step 0 (Sec. 6.1: 1)."""
+    nu: float = _f(0.95, "float", 0.0, 1.0)
+    """upsilon, its decay per step, psi_h = psi nu**h (Sec. 6.1: 0.95; Sec. 6.3: see Readings)."""
+
+
+@dataclass(frozen=True)
+class PRQParams(_Section):
+    """PRQ-Learning (Table 2, Sec. 6.1)."""
+
+    tau0: float = _f(0.0, "float", 0.0)
+    """Initial temperature of the softmax of Eq. 4 (Sec. 6.1: 0)."""
+    dtau: float = _f(0.05, "float", 0.0)
+    """Its increment per episode (Sec. 6.1: 0.05)."""
+
+
+@dataclass(frozen=True)
+class Readings(_Section):
+    """Every choice the paper leaves open, with the reading the text supports best
+    as the default (argued in docs/readings.md)."""
+
+    wall: str = _f("path", "choice", ("path", "endpoint"))
+    """How a wall blocks a move (Sec. 6: "an action that would crash it into a wall keeps
+    the robot in its original position"): ``path`` blocks a move whose straight path ends
+    in or passes through a wall cell; ``endpoint`` checks only the cell where it ends."""
+    gain: str = _f("h-1", "choice", ("h-1", "h"))
+    """Gain of a goal reached on the h-th action (h = 1 .. H): ``h-1`` gives gamma**(h-1)
+    (Eq. 1's sum starts at h = 0); ``h`` gives gamma**h (Table 1 counts from h = 1)."""
+    nu_sec63: float = _f(0.95, "float", 0.0, 1.0)
+    """upsilon of pi-reuse in the experiments of Sec. 6.3: the text prints 0.05, while it
+    says it uses "the same parameter setting" as Sec. 6.1, whose value is 0.95."""
+    w_omega: str = _f("running", "choice", ("running", "greedy"))
+    """W_Omega, the gain of the policy being learned, in Eq. 4 and Eq. 6: ``running`` is
+    Table 2's W_0 (mean gain of every episode that chose Pi_Omega); ``greedy`` the gain of
+    following the current Pi_Omega greedily (Sec. 4.3's words): in Eq. 4 a mean over its
+    recent greedy episodes (``w_window``), in Eq. 6 a fresh evaluation (``w_eval_episodes``)."""
+    w_window: int = _f(100, "int", 1)
+    """``w_omega = "greedy"``: Eq. 4's W_Omega weighs the last ~w_window episodes of Pi_Omega
+    (a running mean up to w_window episodes, then an exponential one of that length; ours)."""
+    w_eval_episodes: int = _f(500, "int", 1)
+    """``w_omega = "greedy"``: episodes of the greedy evaluation of Pi_Omega for Eq. 6 (ours)."""
+    eq4: str = _f("sample", "choice", ("sample", "argmax"))
+    """Eq. 4 is printed as an arg max over P, the text says each policy "is chosen with
+    probability" P: ``sample`` draws from P; ``argmax`` takes its largest (ties at random)."""
+    first_task: str = _f("egreedy", "choice", ("egreedy", "1-greedy", "boltzmann", "random"))
+    """PLPR's first task, met with an empty library (Sec. 5.1: "any exploration strategy
+    could be used but" pi-reuse): the strategy of Fig. 2 it is learned with."""
+
+    @property
+    def name(self) -> str:
+        """``default``, or the fields that differ from it, e.g. ``wall=endpoint+gain=h``."""
+        diff = [f"{f.name}={getattr(self, f.name):g}" if isinstance(getattr(self, f.name), float)
+                else f"{f.name}={getattr(self, f.name)}"
+                for f in fields(self) if getattr(self, f.name) != f.default]
+        return "+".join(diff) or "default"
+
+
+# ------------------------------------------------------------------ the experiments
+@dataclass(frozen=True)
+class BaselinesParams(_Section):
+    """Notebook 01 (Sec. 6, Fig. 2)."""
+
+    window: int = _f(20, "int", 1)
+    """Trailing moving average of Fig. 2's curves, in episodes (ours)."""
+
+
+@dataclass(frozen=True)
+class PiReuseParams(_Section):
+    """Notebook 02 (Sec. 6.1, Fig. 3): the measurement of who chose each action."""
+
+    measure_runs: int = _f(20000, "int", 1)
+    """One-episode runs measured per step of Fig. 3 (ours)."""
+
+
+@dataclass(frozen=True)
+class PastParams(_Section):
+    """Notebook 03 (Sec. 6.2): the past policies Pi_1 .. Pi_5 and the PRQ measurements."""
+
+    past_episodes: int = _f(50000, "int", 1)
+    """epsilon-greedy episodes per run that learn each Pi_i ("past optimal policies"; ours)."""
+    past_runs: int = _f(10, "int", 1)
+    """Runs per past task; the best greedy policy is kept (ours)."""
+    past_eval_episodes: int = _f(20000, "int", 2)
+    """Episodes of each evaluation of a candidate past policy (ours)."""
+    past_check_episodes: int = _f(200000, "int", 1)
+    """A longer learning of Pi_i, to see how far the kept policies are from the best (ours)."""
+    past_check_runs: int = _f(4, "int", 1)
+    """Runs of that longer learning (ours)."""
+    greedy_eval_episodes: int = _f(1000, "int", 1)
+    """Episodes per run of the greedy evaluation of a Q at Fig. 5's checkpoints (ours)."""
+    checkpoints: tuple = _f((50, 100, 200, 300, 400, 500, 750, 1000, 1500, 2000), "ints", 1)
+    """Episodes at which Fig. 5 evaluates the greedy policy of the new Q (ours)."""
+    lockin_runs: int = _f(100, "int", 1)
+    """Runs of L3 that count how often Pi_Omega is locked out (ours)."""
+    nu_alt: float = _f(0.05, "float", 0.0, 1.0)
+    """upsilon of Fig. 4's sensitivity panel: the value Sec. 6.3 prints."""
+    prq_window: int = _f(50, "int", 1)
+    """Trailing moving average of Fig. 4's curves, in episodes (ours)."""
+
+
+@dataclass(frozen=True)
+class PLPRParams(_Section):
+    """Notebook 04 (Sec. 6.3): PLPR over a task distribution."""
+
+    n_tasks: int = _f(50, "int", 1)
+    """Tasks of the distribution of Fig. 6 (Sec. 6.3: 50)."""
+    task_seed: int = _f(2013, "int", 0)
+    """Seed of the 50 goal cells (the paper does not list them; ours)."""
+    deltas: tuple = _f((0.0, 0.25, 0.5, 0.75, 1.0), "deltas")
+    """The thresholds delta of Eq. 6 (Sec. 6.3)."""
+    strategies: tuple = _f(("random", "1-greedy", "egreedy", "boltzmann"), "names",
+                           ("random", "1-greedy", "egreedy", "boltzmann"))
+    """The from-scratch strategies of Fig. 9(b) (Sec. 6.3)."""
+    shown_execution: int = _f(0, "int", 0)
+    """The execution drawn in Fig. 8 (fixed before looking: the first)."""
+
+
+@dataclass(frozen=True)
+class TheoryParams(_Section):
+    """Notebook 05 (Sec. 5.2): the measurements behind Theorems 1-3 (all ours)."""
+
+    theory_deltas: tuple = _f((0.25, 0.5, 0.75), "deltas")
+    """The PLPR libraries whose theorems are checked (a subset of ``deltas``)."""
+    n_held_out: int = _f(15, "int", 1)
+    """New tasks (goal cells outside the 50) for Theorem 3."""
+    optimal_episodes: int = _f(10000, "int", 2)
+    """Episodes of the W* estimate of each task."""
+    model_samples: int = _f(400, "int", 1)
+    """Monte Carlo samples per cell and action of the planning model."""
+    replicate_pairs: int = _f(150, "int", 2)
+    """Pairs (both directions) of the reuse-gain matrix estimated twice, for its noise."""
+    confirm: int = _f(500, "int", 2)
+    """Episodes of the re-estimates of a reuse gain with a one-episode theta."""
+    learn_runs: int = _f(4, "int", 1)
+    """K-episode pi-reuse runs per re-estimate of W_max (>= 2 give its standard error)."""
+    theory_eval_episodes: int = _f(2000, "int", 2)
+    """Episodes of the greedy evaluation of a learned policy."""
+    z: float = _f(2.0, "float", 0.0)
+    """A violation of Definition 8 counts when beyond z standard errors."""
+
+
+@dataclass(frozen=True)
+class Config(_Section):
+    """Every setting of a reproduction.  ``Config()`` is the paper's (params/paper.yaml)."""
+
+    seed: int = _f(2013, "int", 0)
+    """Root of every random stream (ours; the paper gives none)."""
+    runs: int = _f(10, "int", 2)
+    """Repetitions of every experiment (Sec. 6, 6.3: "executed 10 times")."""
+    band: str = _f("std", "choice", ("std", "ci"))
+    """Bands around mean curves: +-1 std over runs (as the paper) or a 95 % CI of the mean."""
+    q: QParams = field(default_factory=QParams)
+    exploration: ExplorationParams = field(default_factory=ExplorationParams)
+    reuse: ReuseParams = field(default_factory=ReuseParams)
+    prq: PRQParams = field(default_factory=PRQParams)
+    readings: Readings = field(default_factory=Readings)
+    baselines: BaselinesParams = field(default_factory=BaselinesParams)
+    pi_reuse: PiReuseParams = field(default_factory=PiReuseParams)
+    past: PastParams = field(default_factory=PastParams)
+    plpr: PLPRParams = field(default_factory=PLPRParams)
+    theory: TheoryParams = field(default_factory=TheoryParams)
+
+    def __post_init__(self):
+        _validate(self)
+        bad = [d for d in self.theory.theory_deltas if d not in self.plpr.deltas]
+        if bad:
+            raise ValueError(f"theory_deltas: {bad[0]:g} is not one of deltas {list(self.plpr.deltas)}")
+
+    def flat(self) -> dict:
+        """The flat ``key: value`` form of params files (lists for tuples)."""
+        out = {}
+        for key, (section, name) in KEYS.items():
+            v = getattr(getattr(self, section) if section else self, name)
+            out[key] = list(v) if isinstance(v, tuple) else v
+        return out
+
+    def with_readings(self, **changes) -> "Config":
+        """The same configuration under other readings (``wall="endpoint"`` ...)."""
+        return replace(self, readings=replace(self.readings, **changes))
+
+    def pick(self, *paths: str) -> dict:
+        """The fields named by ``paths`` (a section name or ``section.field``), as plain
+        JSON values: the part of the configuration an experiment reads (its cache key)."""
+        out = {}
+        for p in paths:
+            section, _, name = p.partition(".")
+            obj = getattr(self, section)
+            v = getattr(obj, name) if name else obj
+            out[p] = dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v
+        return json.loads(json.dumps(out))
+
+    @property
+    def key(self) -> str:
+        """A short hash of every setting."""
+        return hashlib.sha256(json.dumps(self.flat(), sort_keys=True).encode()).hexdigest()[:10]
+
+
+def _keys() -> dict:
+    keys = {}
+    for f in fields(Config):
+        if f.default_factory is not dataclasses.MISSING:  # a section
+            for g in fields(f.default_factory):
+                assert g.name not in keys, f"config: duplicate flat key {g.name}"
+                keys[g.name] = (f.name, g.name)
+        else:
+            keys[f.name] = ("", f.name)
+    return keys
+
+
+#: Flat key -> (section, field); section "" for the top-level fields.
+KEYS: dict = _keys()
+
+
+def from_flat(params: dict, source: str = "params") -> Config:
+    """A :class:`Config` from flat keys; keys not given keep the paper's values."""
+    if not isinstance(params, dict):
+        raise ConfigError(f"{source}: expected a mapping of key: value, got {type(params).__name__}")
+    unknown = [k for k in params if k not in KEYS]
+    if unknown:
+        raise ConfigError(f"{source}: unknown key {unknown[0]!r}; known keys are {', '.join(KEYS)}")
+    sections: dict = {}
+    top = {}
+    for k, v in params.items():
+        section, name = KEYS[k]
+        if isinstance(v, list):
+            v = tuple(v)
+        (sections.setdefault(section, {}) if section else top)[name] = v
+    try:
+        parts = {s: cls(**sections.get(s, {})) for s, cls in _SECTIONS.items()}
+        return Config(**top, **parts)
+    except ValueError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
+
+
+def load(path: str | Path) -> Config:
+    """The configuration of a params file (YAML, flat keys)."""
+    import yaml
+
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{p}: no such params file")
+    try:
+        data = yaml.safe_load(p.read_text()) or {}
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise ConfigError(f"{p}:{where} malformed YAML ({getattr(exc, 'problem', None) or exc})") from None
+    return from_flat(data, source=str(p))
+
+
+def from_namespace(ns: dict) -> Config:
+    """The configuration of a notebook: the flat keys present in ``ns`` (its globals)."""
+    return from_flat({k: ns[k] for k in KEYS if k in ns}, source="notebook parameters")
+
+
+_SECTIONS = {f.name: f.default_factory for f in fields(Config) if f.default_factory is not dataclasses.MISSING}
+PAPER = Config()
