@@ -1,8 +1,20 @@
-# A few seconds per notebook, for quick iteration: same code paths, tiny scale.
+# A few seconds per notebook, for quick iteration: the same code paths at a tiny scale.
 runs: 2
 episodes: 200
-horizon: 100
-alpha: 0.05
-gamma: 0.95
-seed: 2013
-band: std           # bands around mean curves: +-1 std over runs (as the paper)
+past_episodes: 2000
+past_runs: 2
+past_eval_episodes: 400
+past_check_episodes: 4000
+past_check_runs: 2
+greedy_eval_episodes: 100
+checkpoints: [50, 100, 200]
+lockin_runs: 4
+measure_runs: 500
+n_tasks: 15
+optimal_episodes: 400
+model_samples: 20
+replicate_pairs: 20
+confirm: 50
+learn_runs: 2
+theory_eval_episodes: 100
+n_held_out: 3

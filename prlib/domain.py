@@ -280,3 +280,17 @@ def task_distribution(n: int = 50, seed: int = 2013, domain: Domain | None = Non
             tasks.append(Task(cells[i], domain=d))
     order = rng.permutation(len(tasks))
     return [Task(tasks[i].goal, name=f"task{j:02d}", domain=d) for j, i in enumerate(order)]
+
+
+def summary(domain: Domain, tasks=()):
+    """A small table of the domain (states, free cells, rooms) and of ``tasks``'
+    goal cells and rooms, for notebooks."""
+    import pandas as pd
+
+    sizes = np.bincount(domain.rooms[domain.rooms >= 0])
+    rows = [{"": "domain", "value": f"{domain.width} x {domain.height}: {domain.n_states} states, "
+             f"{len(domain.free_states)} free cells, {domain.n_actions} actions, {domain.n_rooms} rooms "
+             f"of {sizes.min()}-{sizes.max()} cells"}]
+    rows += [{"": t.name, "value": f"goal {t.goal}, room R{t.room}"} for t in tasks]
+    return pd.DataFrame(rows).set_index("")
+

@@ -1,95 +1,95 @@
-"""``python -m prlib.reproduce``: execute every notebook with papermill at the
-given parameters, then merge the claims into ``figures/claims.json`` and the
-README's claims table.  Finished experiments are cached (``cache/``), so an
-interrupted run resumes where it stopped.
+"""``python -m prlib.reproduce``: execute every notebook with papermill under one
+configuration, then merge the claims into ``claims.json`` (and, for the paper's
+configuration, the README's claims table).
+
+The paper's configuration (``params/paper.yaml``) writes the committed
+``figures/`` and ``notebooks/``; any other writes ``build/<name>/`` (see
+:func:`prlib.paths.output_for`).  Finished experiments are cached (``cache/``),
+so an interrupted run resumes where it stopped.  A bad params file is refused
+in one line before anything is touched.
 """
 from __future__ import annotations
 
 import argparse
 import os
 import re
+import shutil
 import sys
 import time
 from pathlib import Path
 
-from .paths import ROOT
+from . import config
+from .paths import BUILD, FIGURES, PARAMS, ROOT, run_name
 
 NOTEBOOKS = ROOT / "notebooks"
 README = ROOT / "README.md"
 TABLE_START, TABLE_END = "<!-- claims:start -->", "<!-- claims:end -->"
+#: Runs whose claims (and these figures) are also committed, under figures/<name>/.
+PUBLISH = {"repetitions100": ("fig02_exploration_baselines.png", "fig05_reuse_gain_and_probabilities.png",
+                              "fig07_library_size.png", "fig09_plpr_gain.png")}
 
 
 def notebooks() -> list[Path]:
     return sorted(p for p in NOTEBOOKS.glob("[0-9][0-9]_*.ipynb"))
 
 
-def load_params(path: str | Path) -> dict:
-    import yaml
-
-    p = Path(path)
-    if not p.exists():
-        raise SystemExit(f"--params: no such file {p}")
-    params = yaml.safe_load(p.read_text()) or {}
-    if not isinstance(params, dict):
-        raise SystemExit(f"--params: {p} must hold a mapping of parameter: value")
-    return params
+def overrides(cfg) -> dict:
+    """The flat keys where ``cfg`` differs from the paper's (what papermill injects)."""
+    paper = config.PAPER.flat()
+    return {k: v for k, v in cfg.flat().items() if v != paper[k]}
 
 
-def update_readme(records: list[dict]) -> None:
+def update_readme(records: list[dict], extra: dict | None = None) -> None:
     from .claims import table
 
-    if not README.exists():
-        return
     text = README.read_text()
     if TABLE_START not in text or TABLE_END not in text:
         return
     new = re.sub(re.escape(TABLE_START) + ".*?" + re.escape(TABLE_END),
-                 TABLE_START + "\n" + table(records) + "\n" + TABLE_END, text, flags=re.S)
+                 lambda _: TABLE_START + "\n" + table(records, extra) + "\n" + TABLE_END, text, flags=re.S)
     if new != text:
         tmp = README.with_suffix(".md.tmp")
         tmp.write_text(new)
         os.replace(tmp, README)
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--params", default=str(ROOT / "params" / "paper.yaml"))
-    ap.add_argument("--output", default=None,
-                    help="write figures, claims and executed notebooks here instead of "
-                         "figures/ and notebooks/ (the committed ones)")
-    ap.add_argument("--only", nargs="*", default=None, help="notebook name prefixes, e.g. 01 03")
-    args = ap.parse_args(argv)
+def published_column() -> dict:
+    """The verdicts of each published run (figures/<name>/claims.json) by claim id."""
+    import json
 
+    out = {}
+    for name in PUBLISH:
+        f = FIGURES / name / "claims.json"
+        if f.exists():
+            out[f"verdict at {name}"] = {r["id"]: r["verdict"] for r in json.loads(f.read_text())}
+    return out
+
+
+def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
+    """Execute the notebooks under ``cfg``; returns the merged claims."""
     import papermill as pm
 
-    params = load_params(args.params)
-    paper = Path(args.params).resolve() == (ROOT / "params" / "paper.yaml").resolve()
-    if args.output is None and not paper:
-        # Only the paper's settings may rewrite the committed figures and notebooks.
-        args.output = str(ROOT / "build" / Path(args.params).stem)
-        print(f"[reproduce] {Path(args.params).name} is not params/paper.yaml: writing to {args.output}")
-    out_nb = None
-    if args.output:
-        out = Path(args.output).resolve()
-        os.environ["PRLIB_OUTPUT"] = str(out / "figures")
-        out_nb = out / "notebooks"
-        out_nb.mkdir(parents=True, exist_ok=True)
-    os.environ["PAPERMILL_EXECUTION"] = "1"  # no tqdm bars inside the notebooks
-    show_progress = os.environ.get("CI", "").lower() not in ("1", "true") and sys.stderr.isatty()
-
-    from .claims import merge, sections_dir, show
-    from .paths import figures_dir
+    from .claims import merge, sections_dir
+    from .paths import output_for
     from .results import save_json
 
+    paper = cfg == config.PAPER
+    base = out if out is not None else (None if paper else BUILD / run_name(cfg))
+    figs = output_for(cfg, "" if base is None else base / "figures")
+    nb_out = NOTEBOOKS if base is None else base / "notebooks"
+    nb_out.mkdir(parents=True, exist_ok=True)
+    os.environ["PAPERMILL_EXECUTION"] = "1"  # no tqdm bars inside the notebooks
+    show_progress = os.environ.get("CI", "").lower() not in ("1", "true") and sys.stderr.isatty()
+    params = {**overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.is_relative_to(ROOT) else str(figs)}
     timings = {}
     t_all = time.perf_counter()
     for nb in notebooks():
-        if args.only and not any(nb.name.startswith(o) for o in args.only):
+        if only and not any(nb.name.startswith(o) for o in only):
             continue
-        target = (out_nb / nb.name) if out_nb else nb
+        target = nb_out / nb.name
         # A section left by an earlier run must not outlive a failure of this one.
         (sections_dir() / f"{nb.name[:2]}.json").unlink(missing_ok=True)
-        print(f"[reproduce] {nb.name} ...", flush=True)
+        print(f"[reproduce{label}] {nb.name} ...", flush=True)
         t0 = time.perf_counter()
         tmp = target.with_name(f".{target.stem}.running.ipynb")
         try:
@@ -99,15 +99,48 @@ def main(argv=None) -> int:
         finally:
             tmp.unlink(missing_ok=True)
         timings[nb.stem] = round(time.perf_counter() - t0, 2)
-        print(f"[reproduce] {nb.name}: {timings[nb.stem]:.1f} s", flush=True)
+        print(f"[reproduce{label}] {nb.name}: {timings[nb.stem]:.1f} s", flush=True)
     timings["total"] = round(time.perf_counter() - t_all, 2)
     records = merge()
-    if not args.only:
-        save_json(figures_dir() / "timings.json", {"params": Path(args.params).name, "seconds": timings})
-    if not args.output and paper:
-        update_readme(records)
-    show(records)
-    print(f"[reproduce] total {timings['total']:.1f} s; claims: {figures_dir() / 'claims.json'}")
+    if not only:
+        save_json(figs / "timings.json", {"run": "paper" if paper else run_name(cfg), "seconds": timings})
+    return records
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--params", default=str(PARAMS / "paper.yaml"), help="a params/*.yaml file")
+    ap.add_argument("--output", default=None,
+                    help="write figures, claims and executed notebooks here (never the committed "
+                         "figures/ unless the params are the paper's)")
+    ap.add_argument("--only", nargs="*", default=None, help="notebook name prefixes, e.g. 01 03")
+    args = ap.parse_args(argv)
+    try:
+        cfg = config.load(args.params)
+        out = Path(args.output).resolve() if args.output else None
+        if out is not None and out == FIGURES.resolve().parent and cfg != config.PAPER:
+            raise config.ConfigError(f"--output: {out} would overwrite the committed notebooks")
+    except config.ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+    from .claims import show
+
+    name = "paper" if cfg == config.PAPER else run_name(cfg)
+    if name != "paper" and out is None:
+        print(f"[reproduce] {Path(args.params).name} is not the paper's configuration: writing to "
+              f"build/{name}/")
+    records = run(cfg, out, args.only)
+    if name in PUBLISH and out is None and not args.only:
+        dest = FIGURES / name
+        dest.mkdir(parents=True, exist_ok=True)
+        src = BUILD / name / "figures"
+        for f in ("claims.json", *PUBLISH[name]):
+            shutil.copyfile(src / f, dest / f)
+        print(f"[reproduce] published claims.json and {len(PUBLISH[name])} figures to figures/{name}/")
+    if name == "paper" and out is None and not args.only:
+        update_readme(records, published_column())
+    print(show(records).to_string())
     return 0
 
 

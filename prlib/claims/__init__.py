@@ -117,20 +117,28 @@ def sections_dir() -> Path:
     return p
 
 
-def write_section(section: str, records: list[dict]) -> Path:
-    """Write one notebook's claims to ``<figures>/claims/<section>.json``."""
+def write_section(section: str, records: list[dict], numbers: dict | None = None) -> Path:
+    """Write one notebook's claims to ``<figures>/claims/<section>.json`` and its key
+    numbers (name -> {mean, se, n}) to ``<section>.numbers.json``."""
+    if numbers is not None:
+        save_json(sections_dir() / f"{section}.numbers.json", _plain(numbers))
     return save_json(sections_dir() / f"{section}.json", records)
 
 
 def merge() -> list[dict]:
-    """Merge every section into ``<figures>/claims.json``, ordered by claim id."""
-    records = {}
+    """Merge every section into ``<figures>/claims.json`` (ordered by claim id) and
+    their key numbers into ``<figures>/numbers.json``."""
+    records, numbers = {}, {}
     for f in sorted(sections_dir().glob("*.json")):
+        if f.name.endswith(".numbers.json"):
+            numbers.update(json.loads(f.read_text()))
+            continue
         for r in json.loads(f.read_text()):
             records[r["id"]] = r
     order = [*CLAIMS, *sorted(k for k in records if k not in CLAIMS)]
     merged = [records[c] for c in order if c in records]
     save_json(figures_dir() / "claims.json", merged)
+    save_json(figures_dir() / "numbers.json", numbers)
     return merged
 
 

@@ -1,0 +1,172 @@
+"""Notebook 04 (Sec. 6.3, Figs. 6-9): PLPR over the task distribution of Fig. 6.
+
+Each of ``runs`` executions performs the ``n_tasks`` tasks in its own random
+order with PLPR, once per delta, from an empty library (:func:`plpr`); the same
+orders are learned from scratch by each strategy of Fig. 9(b)
+(:func:`scratch`).  pi-reuse inside PRQ-Learning uses psi and the ``nu_sec63``
+reading of upsilon.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..config import ReuseParams
+from ..domain import OFFICE, task_distribution
+from ..exploration import learn, strategy
+from ..library import PolicyLibrary, plpr_step, room_counts
+from ..progress import progress
+from .base import Result, experiment
+
+
+def tasks(c) -> list:
+    """The task distribution of Fig. 6: ``n_tasks`` goal cells in the rooms (``task_seed``)."""
+    return task_distribution(c.plpr.n_tasks, c.plpr.task_seed)
+
+
+@dataclass
+class Orders(Result):
+    """``order[e]``: the task indices in the order execution e performs them (shared by
+    every delta and by the from-scratch strategies); ``goals`` the tasks' goal cells."""
+
+    order: np.ndarray
+    goals: np.ndarray
+
+
+@experiment("sec63/orders", result=Orders, reads=("runs", "plpr.n_tasks", "plpr.task_seed"))
+def orders(c) -> Orders:
+    rng = np.random.default_rng(c.seed("permutations"))
+    ts = tasks(c)
+    return Orders(np.stack([rng.permutation(len(ts)) for _ in range(c.runs)]),
+                  np.array([t.goal for t in ts]))
+
+
+@dataclass
+class PLPRRun(Result):
+    """One PLPR experiment (Sec. 6.3), arrays indexed [delta, execution, position in
+    the execution's order] unless said otherwise.
+
+    ``gain`` the task's average gain (Eq. 1); ``W_max`` the largest W_i of the
+    library policies (NaN at position 0, empty library); ``W_omega`` the W_Omega
+    Eq. 6 used, ``W_running`` Table 2's W_0, ``W_greedy`` the greedy evaluation
+    (NaN unless ``w_omega = "greedy"``); ``added`` whether Eq. 6 stored the
+    policy; ``lib_size`` the library size after the task; ``policy`` the learned
+    policy (... x S).  ``deltas`` (nd,), ``order`` (executions x tasks) and
+    ``goals`` (tasks x 2) as in :class:`Orders`.
+    """
+
+    deltas: np.ndarray
+    order: np.ndarray
+    goals: np.ndarray
+    gain: np.ndarray
+    W_max: np.ndarray
+    W_omega: np.ndarray
+    W_running: np.ndarray
+    W_greedy: np.ndarray
+    added: np.ndarray
+    lib_size: np.ndarray
+    policy: np.ndarray
+
+    def index(self, delta: float) -> int:
+        """The position of ``delta`` in :attr:`deltas`."""
+        hit = np.nonzero(np.isclose(self.deltas, float(delta)))[0]
+        if not len(hit):
+            raise ValueError(f"delta: {delta} is not one of this run's deltas {self.deltas.tolist()}")
+        return int(hit[0])
+
+    def members(self, d: int, e: int) -> tuple[np.ndarray, np.ndarray]:
+        """Positions (in execution e's order) whose policy joined the final library at
+        delta index d, and their task indices."""
+        pos = np.nonzero(self.added[d, e])[0]
+        return pos, self.order[e, pos]
+
+    def library(self, d: int, e: int) -> PolicyLibrary:
+        """The final library of execution ``e`` at delta index ``d``."""
+        pos, tid = self.members(d, e)
+        return PolicyLibrary(OFFICE, self.policy[d, e, pos], self.goals[tid])
+
+    def final_libraries(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every final library, zero-padded: (nd x ne x L x S policies, nd x ne sizes)."""
+        nd, ne = self.added.shape[:2]
+        sizes = self.added.sum(axis=2)
+        libs = np.zeros((nd, ne, max(int(sizes.max()), 1), self.policy.shape[-1]), np.int8)
+        for d in range(nd):
+            for e in range(ne):
+                pos, _ = self.members(d, e)
+                libs[d, e, :len(pos)] = self.policy[d, e, pos]
+        return libs, sizes
+
+    def rooms(self, d: int) -> np.ndarray:
+        """Core-policies per room of every execution's final library (executions x rooms, Fig. 8)."""
+        return np.stack([room_counts(self.library(d, e)) for e in range(self.order.shape[0])])
+
+    def select(self, deltas) -> "PLPRRun":
+        """The same run restricted to ``deltas``."""
+        idx = [self.index(d) for d in deltas]
+        per_delta = {k: getattr(self, k)[idx] for k in
+                     ("gain", "W_max", "W_omega", "W_running", "W_greedy", "added", "lib_size", "policy")}
+        return replace(self, deltas=self.deltas[idx], **per_delta)
+
+
+def _reuse(c) -> ReuseParams:
+    """pi-reuse inside Sec. 6.3's PRQ-Learning: psi of Sec. 6.1, upsilon by the ``nu_sec63`` reading."""
+    return ReuseParams(psi=c.reuse.psi, nu=c.readings.nu_sec63)
+
+
+@experiment("sec63/plpr", result=PLPRRun, needs=(orders,),
+            reads=("q", "exploration", "reuse.psi", "prq", "plpr.deltas", "readings"))
+def plpr(c, o: Orders) -> PLPRRun:
+    """The experiment of Sec. 6.3: PLPR on every execution's order, once per delta.
+
+    All (delta, execution) sequences advance together, one kernel call per
+    task position.  Each sequence has its own streams (one seed per position
+    for the learning, one for the greedy evaluation of W_Omega).
+    """
+    deltas = [float(d) for d in c.plpr.deltas]
+    ne, nt = o.order.shape
+    nd = len(deltas)
+    # Executions outer, deltas inner: numba splits the runs of a kernel call into one
+    # contiguous block per thread, and a block holding all the large (delta = 1)
+    # libraries would leave the other core idle.  (A run's order in a call changes nothing.)
+    seq = [(d, e) for e in range(ne) for d in range(nd)]
+    learn_seeds = {(d, e): c.seeds(f"delta-{deltas[d]:g}/execution-{e}", nt) for d, e in seq}
+    eval_seeds = {(d, e): c.seeds(f"delta-{deltas[d]:g}/execution-{e}/evaluation", nt) for d, e in seq}
+    libraries = [PolicyLibrary(OFFICE) for _ in seq]
+    out = {k: np.zeros((nd, ne, nt), dt) for k, dt in
+           (("gain", float), ("W_max", float), ("W_omega", float), ("W_running", float),
+            ("W_greedy", float), ("added", bool), ("lib_size", np.int64))}
+    out["policy"] = np.zeros((nd, ne, nt, OFFICE.n_states), np.int8)
+    reuse = _reuse(c)
+    for t in progress(range(nt), desc="PLPR tasks"):
+        res = plpr_step(libraries, [o.goals[o.order[e, t]] for d, e in seq], [deltas[d] for d, _ in seq],
+                        [learn_seeds[s][t] for s in seq], c.q, reuse, c.prq, c.readings, c.exploration,
+                        eval_seeds=[eval_seeds[s][t] for s in seq])
+        for i, (d, e) in enumerate(seq):
+            for k in ("gain", "W_max", "W_omega", "W_running", "W_greedy", "added", "policy"):
+                out[k][d, e, t] = res[k][i]
+            out["lib_size"][d, e, t] = len(libraries[i])
+    return PLPRRun(np.array(deltas), o.order, o.goals, **out)
+
+
+@dataclass
+class Scratch(Result):
+    """Fig. 9(b): ``gain[s, e, t]``, the average gain of the t-th task of execution e's
+    order learned from scratch with ``strategies[s]``."""
+
+    strategies: np.ndarray
+    order: np.ndarray
+    gain: np.ndarray
+
+
+@experiment("sec63/scratch", result=Scratch, needs=(orders,),
+            reads=("q", "exploration", "plpr.strategies", "readings.wall", "readings.gain"))
+def scratch(c, o: Orders) -> Scratch:
+    """Fig. 9(b): the task sequences of :func:`plpr`, each task learned from Q = 0."""
+    ne, nt = o.order.shape
+    states = np.array([g[1] * OFFICE.width + g[0] for g in o.goals[o.order.ravel()]])
+    gain = np.zeros((len(c.plpr.strategies), ne, nt))
+    for si, s in enumerate(progress(c.plpr.strategies, desc="from scratch")):
+        r = learn(states, c.seeds(s, ne * nt), strategy(s, c.exploration), c.q, c.readings)
+        gain[si] = r.W.reshape(ne, nt)
+    return Scratch(np.array(c.plpr.strategies), o.order, gain)
