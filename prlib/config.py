@@ -146,6 +146,13 @@ class Readings(_Section):
         return "+".join(diff) or "default"
 
 
+#: The alternative of each reading that the notebooks and the readings matrix run
+#: (the default first).
+ALTERNATIVES = {"wall": ("path", "endpoint"), "gain": ("h-1", "h"), "nu_sec63": (0.95, 0.05),
+                "w_omega": ("running", "greedy"), "eq4": ("sample", "argmax"),
+                "first_task": ("egreedy", "1-greedy")}
+
+
 # ------------------------------------------------------------------ the experiments
 @dataclass(frozen=True)
 class BaselinesParams(_Section):
@@ -268,6 +275,14 @@ class Config(_Section):
     def with_readings(self, **changes) -> "Config":
         """The same configuration under other readings (``wall="endpoint"`` ...)."""
         return replace(self, readings=replace(self.readings, **changes))
+
+    def flip(self, reading: str) -> "Config":
+        """The same configuration with one reading switched to its other value
+        (:data:`ALTERNATIVES`): ``cfg.flip("w_omega")`` runs the greedy W_Omega."""
+        if reading not in ALTERNATIVES:
+            raise ValueError(f"reading: must be one of {', '.join(ALTERNATIVES)}, got {reading!r}")
+        a, b = ALTERNATIVES[reading]
+        return self.with_readings(**{reading: b if getattr(self.readings, reading) == a else a})
 
     def pick(self, *paths: str) -> dict:
         """The fields named by ``paths`` (a section name or ``section.field``), as plain

@@ -409,6 +409,18 @@ def start_state(free_cells, goal, rng):
 
 
 @njit
+def start_position(free_cells, goal, ncols, rng):
+    """An episode's start from Python, drawn exactly as :func:`_episode` draws it:
+    a uniform free cell other than the goal, a uniform position inside it.
+    Returns (x, y)."""
+    st, s = _start(free_cells, goal, rng[0])
+    st, u = uniform(st)
+    st, v = uniform(st)
+    rng[0] = st
+    return in_cell(s % ncols, u), in_cell(s // ncols, v)
+
+
+@njit
 def episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
             eps_from_psi, H, alpha, gamma, gain_shift, wall_rule, rng):
     """:func:`_episode` from Python: returns (discounted gain, steps)."""
