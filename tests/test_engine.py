@@ -13,8 +13,9 @@ import numpy as np
 import pytest
 
 from prlib import exploration, kernels
+from prlib.config import ExplorationParams, QParams
 from prlib.domain import OFFICE, Domain, Task, task
-from prlib.exploration import QParams, learn, q_learning, threads
+from prlib.exploration import STRATEGY_NAMES, Strategy, learn, q_learning, strategy, threads
 from prlib.results import run_seeds
 
 N, E, S, W = 0, 1, 2, 3
@@ -41,7 +42,7 @@ def run_episode(d, goal, Q, H=100, past=None, psi=0.0, nu=1.0, rule=kernels.RAND
                 tau=0.0, alpha=0.05, gamma=0.95, r=None):
     past = np.zeros(d.n_states, np.int8) if past is None else past
     return kernels.episode(d.wall, d.free_states, d.state(goal), Q, past, psi, nu, rule, eps,
-                           tau, False, H, alpha, gamma, rng() if r is None else r)
+                           tau, False, H, alpha, gamma, 0, kernels.PATH, rng() if r is None else r)
 
 
 # Two free cells: the start (1, 1) and the goal (2, 1), one step East; all else wall.
@@ -55,7 +56,7 @@ def test_a_move_into_a_wall_keeps_the_position(a):
     d = Domain.from_text("---\n-r-\n---")  # one free cell, walled in
     r = rng(5)
     for _ in range(200):
-        assert kernels.move(d.wall, 1.5, 1.5, a, r) == (1.5, 1.5)
+        assert kernels.move(d.wall, 1.5, 1.5, a, kernels.PATH, r) == (1.5, 1.5)
 
 
 @pytest.mark.parametrize("a", [N, W])
@@ -63,8 +64,8 @@ def test_a_move_off_the_map_keeps_the_position(a):
     d = Domain.from_text("rr\nrr")  # no border: off the grid counts as wall
     r = rng(6)
     for _ in range(200):
-        assert kernels.move(d.wall, 0.5, 0.5, a, r) == (0.5, 0.5)
-        assert kernels.move(d.wall, 1.5, 1.5, (a + 2) % 4, r) == (1.5, 1.5)
+        assert kernels.move(d.wall, 0.5, 0.5, a, kernels.PATH, r) == (0.5, 0.5)
+        assert kernels.move(d.wall, 1.5, 1.5, (a + 2) % 4, kernels.PATH, r) == (1.5, 1.5)
 
 
 @pytest.mark.parametrize("a,dx,dy", [(N, 0, -1), (E, 1, 0), (S, 0, 1), (W, -1, 0)])
@@ -72,7 +73,7 @@ def test_unit_move_plus_uniform_noise(a, dx, dy):
     d = Domain.from_text("\n".join(["rrrrr"] * 5))
     r = rng(11 + a)
     n = 20_000
-    noise = np.array([np.subtract(kernels.move(d.wall, 2.5, 2.5, a, r), (2.5 + dx, 2.5 + dy))
+    noise = np.array([np.subtract(kernels.move(d.wall, 2.5, 2.5, a, kernels.PATH, r), (2.5 + dx, 2.5 + dy))
                       for _ in range(n)])
     assert np.all(np.abs(noise) < 0.2)  # in (-0.2, 0.2) on both coordinates
     assert noise.max() > 0.199 and noise.min() < -0.199  # the whole range is used
@@ -94,7 +95,7 @@ def test_a_move_never_passes_through_a_wall():
     there jump through one.)"""
     d = Domain.from_text("rrr-rr")
     r = rng(4)
-    ends = [kernels.move(d.wall, 2.95, 0.5, E, r)[0] for _ in range(2000)]
+    ends = [kernels.move(d.wall, 2.95, 0.5, E, kernels.PATH, r)[0] for _ in range(2000)]
     assert min(ends) >= 2.95 - 1e-12  # sanity: never moved backwards
     assert max(ends) < 3.0, f"{sum(e >= 4.0 for e in ends)} of 2000 moves jumped the wall"
 
@@ -104,8 +105,8 @@ def test_noise_accumulates_inside_a_cell():
     d = Domain.from_text("rrrrr")
     r = rng(2)
     x, y = 2.5, 0.5
-    x1, y1 = kernels.move(d.wall, x, y, E, r)
-    x2, y2 = kernels.move(d.wall, x1, y1, W, r)
+    x1, y1 = kernels.move(d.wall, x, y, E, kernels.PATH, r)
+    x2, y2 = kernels.move(d.wall, x1, y1, W, kernels.PATH, r)
     assert (x2, y2) != (x, y) and abs(x2 - x) < 0.4
 
 
@@ -182,13 +183,13 @@ def test_gain_is_gamma_to_the_steps_minus_1():
 def test_unreachable_goal_gains_0_after_H_steps():
     d = Domain.from_text("rrr--r")  # the goal (5, 0) is cut off by a thick wall
     for H in (1, 5, 37):
-        res = q_learning(Task((5, 0), domain=d), "random", runs=2, seed=1, episodes=20,
-                         horizon=H)
+        res = q_learning(Task((5, 0), domain=d), "random", runs=2, seed=1,
+                         q=QParams(episodes=20, horizon=H))
         assert np.all(res.gains == 0.0) and np.all(res.steps == H)
 
 
 def test_episodes_never_exceed_H_on_the_office():
-    res = q_learning("omega", "egreedy", runs=3, seed=4, episodes=300, horizon=7)
+    res = q_learning("omega", "egreedy", runs=3, seed=4, q=QParams(episodes=300, horizon=7))
     assert res.steps.min() >= 1 and res.steps.max() <= 7
     reached = res.gains > 0
     assert np.allclose(res.gains[reached], 0.95 ** (res.steps[reached] - 1), rtol=1e-12)
@@ -196,14 +197,14 @@ def test_episodes_never_exceed_H_on_the_office():
 
 
 def test_gamma_1_gain_is_the_success_rate():
-    res = q_learning("omega", "random", runs=2, seed=5, episodes=200, horizon=100, gamma=1.0)
+    res = q_learning("omega", "random", runs=2, seed=5, q=QParams(episodes=200, gamma=1.0))
     assert set(np.unique(res.gains)) <= {0.0, 1.0}
 
 
 def test_q_stays_in_0_1_and_walls_are_never_visited():
     """With rewards in {0, 1} and Q = 0 at the start, every Q-learning target is
     in [0, 1]; wall states are never visited, so their Q stays 0."""
-    res = q_learning("omega", "1-greedy", runs=2, seed=6, episodes=300)
+    res = q_learning("omega", "1-greedy", runs=2, seed=6, q=QParams(episodes=300))
     assert (res.gains > 0).any()
     assert res.Q.max() <= 1.0 and res.Q.min() == 0.0
     assert np.all(res.Q[:, OFFICE.wall.ravel() == 1] == 0.0)  # walls are never visited
@@ -270,10 +271,13 @@ def test_boltzmann_probabilities_are_the_softmax_of_tau_q():
 
 
 def test_strategy_schedules_are_the_papers():
-    s = exploration.STRATEGIES
-    assert list(s) == ["random", "1-greedy", "egreedy", "boltzmann"]
-    assert (s["egreedy"].eps0, s["egreedy"].deps) == (0.0, 0.0005)
-    assert (s["boltzmann"].tau0, s["boltzmann"].dtau) == (0.0, 5.0)
+    """Sec. 6: epsilon from 0, +0.0005 per episode; tau from 0, +5 per episode."""
+    assert STRATEGY_NAMES == ("random", "1-greedy", "egreedy", "boltzmann")
+    e, b = strategy("egreedy"), strategy("boltzmann")
+    assert (e.rule, e.eps0, e.deps) == (kernels.EGREEDY, 0.0, 0.0005)
+    assert (b.rule, b.tau0, b.dtau) == (kernels.BOLTZMANN, 0.0, 5.0)
+    assert strategy("random").rule == kernels.RANDOM and strategy("1-greedy").rule == kernels.GREEDY
+    assert strategy("egreedy", ExplorationParams(eps_step=0.01)).deps == 0.01
 
 
 def test_egreedy_schedule_starts_random_and_ends_greedy():
@@ -285,11 +289,11 @@ def test_egreedy_schedule_starts_random_and_ends_greedy():
     seeds = run_seeds(3, 200)
     Q0 = np.zeros((200, d.n_states, 4))
     Q0[:, :, N] = 1.0  # greedy = bump into the wall for ever
-    rand = learn(np.full(200, goal.state), seeds, exploration.STRATEGIES["random"], q, domain=d,
+    rand = learn(np.full(200, goal.state), seeds, strategy("random"), q, domain=d,
                  Q0=Q0)
-    eps0 = learn(np.full(200, goal.state), seeds, exploration.egreedy_strategy(0.0, 0.0), q,
+    eps0 = learn(np.full(200, goal.state), seeds, Strategy("egreedy", kernels.EGREEDY, 0.0, 0.0), q,
                  domain=d, Q0=Q0)
-    eps1 = learn(np.full(200, goal.state), seeds, exploration.egreedy_strategy(1.0, 0.0), q,
+    eps1 = learn(np.full(200, goal.state), seeds, Strategy("egreedy", kernels.EGREEDY, 1.0, 0.0), q,
                  domain=d, Q0=Q0)
     # A random walk from the corridor reaches the goal within 50 steps most times.
     assert (eps0.gains > 0).mean() > 0.5 and (rand.gains > 0).mean() > 0.5
@@ -325,7 +329,7 @@ def test_egreedy_epsilon_grows_per_episode(eps0, deps):
     P(N) = P(S) = (1 - eps)/4: with (0, 0.5) episode 0 is uniform, episode 1
     greedy half the time and episodes >= 2 always greedy."""
     K = 5
-    reached, n = one_step_success(exploration.egreedy_strategy(eps0, deps), K)
+    reached, n = one_step_success(Strategy("egreedy", kernels.EGREEDY, eps0, deps), K)
     for k in range(K):
         eps = min(eps0 + k * deps, 1.0)
         p_action = np.array([(1 - eps) / 4, eps + (1 - eps) / 4, (1 - eps) / 4, (1 - eps) / 4])
@@ -339,7 +343,7 @@ def test_boltzmann_tau_grows_per_episode(tau0, dtau):
     """In episode k, tau = tau0 + k dtau; with Q(start) = (0, 1, 0, 0)
     P(E) = e^tau / (e^tau + 3), each other action 1 / (e^tau + 3) (Sec. 6)."""
     K = 4
-    reached, n = one_step_success(exploration.boltzmann_strategy(tau0, dtau), K)
+    reached, n = one_step_success(Strategy("boltzmann", kernels.BOLTZMANN, tau0=tau0, dtau=dtau), K)
     for k in range(K):
         tau = tau0 + k * dtau
         p_action = np.array([1.0, np.exp(tau), 1.0, 1.0]) / (np.exp(tau) + 3)
@@ -347,44 +351,44 @@ def test_boltzmann_tau_grows_per_episode(tau0, dtau):
 
 
 # ------------------------------------------------------------------ determinism
-@pytest.mark.parametrize("strategy", list(exploration.STRATEGIES))
-def test_same_seed_same_arrays(strategy):
-    a = q_learning("omega", strategy, runs=3, seed=42, episodes=150)
-    b = q_learning("omega", strategy, runs=3, seed=42, episodes=150)
+@pytest.mark.parametrize("name", list(STRATEGY_NAMES))
+def test_same_seed_same_arrays(name):
+    a = q_learning("omega", name, runs=3, seed=42, q=QParams(episodes=150))
+    b = q_learning("omega", name, runs=3, seed=42, q=QParams(episodes=150))
     assert np.array_equal(a.gains, b.gains) and np.array_equal(a.steps, b.steps)
     assert np.array_equal(a.Q, b.Q)
 
 
-@pytest.mark.parametrize("strategy", list(exploration.STRATEGIES))
-def test_different_seeds_differ(strategy):
-    a = q_learning("omega", strategy, runs=3, seed=42, episodes=150)
-    b = q_learning("omega", strategy, runs=3, seed=43, episodes=150)
+@pytest.mark.parametrize("name", list(STRATEGY_NAMES))
+def test_different_seeds_differ(name):
+    a = q_learning("omega", name, runs=3, seed=42, q=QParams(episodes=150))
+    b = q_learning("omega", name, runs=3, seed=43, q=QParams(episodes=150))
     assert not np.array_equal(a.steps, b.steps)
 
 
 def test_runs_have_their_own_streams():
-    a = q_learning("omega", "egreedy", runs=4, seed=8, episodes=150)
+    a = q_learning("omega", "egreedy", runs=4, seed=8, q=QParams(episodes=150))
     assert len({r.tobytes() for r in a.steps}) == 4  # no two runs alike
-    b = q_learning("omega", "egreedy", runs=2, seed=8, episodes=150)
+    b = q_learning("omega", "egreedy", runs=2, seed=8, q=QParams(episodes=150))
     assert np.array_equal(a.steps[:2], b.steps)  # a run does not depend on how many run
 
 
 @pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
-@pytest.mark.parametrize("strategy", list(exploration.STRATEGIES))
-def test_one_thread_and_two_threads_are_identical(strategy):
+@pytest.mark.parametrize("name", list(STRATEGY_NAMES))
+def test_one_thread_and_two_threads_are_identical(name):
     with threads(1):
-        a = q_learning("omega", strategy, runs=5, seed=2013, episodes=200)
+        a = q_learning("omega", name, runs=5, seed=2013, q=QParams(episodes=200))
     with threads(2):
-        b = q_learning("omega", strategy, runs=5, seed=2013, episodes=200)
-    c = q_learning("omega", strategy, runs=5, seed=2013, episodes=200, n_threads=1)
+        b = q_learning("omega", name, runs=5, seed=2013, q=QParams(episodes=200))
+    c = q_learning("omega", name, runs=5, seed=2013, q=QParams(episodes=200), n_threads=1)
     for x in (b, c):
         assert np.array_equal(a.gains, x.gains) and np.array_equal(a.steps, x.steps)
         assert np.array_equal(a.Q, x.Q)
 
 
 def test_learn_matches_q_learning():
-    res = q_learning("omega1", "boltzmann", runs=3, seed=9, episodes=100)
-    res2 = learn(np.full(3, task("omega1").state), run_seeds(9, 3), exploration.STRATEGIES["boltzmann"],
+    res = q_learning("omega1", "boltzmann", runs=3, seed=9, q=QParams(episodes=100))
+    res2 = learn(np.full(3, task("omega1").state), run_seeds(9, 3), strategy("boltzmann"),
                  QParams(episodes=100))
     assert np.array_equal(res.gains, res2.gains) and np.array_equal(res.Q, res2.Q)
 
@@ -402,8 +406,9 @@ def test_learn_matches_q_learning():
 ])
 def test_bad_input_names_the_parameter(kw, param):
     args = dict(task="omega", strategy="egreedy", runs=2, seed=1, episodes=10) | kw
+    q_fields = {k: args.pop(k) for k in ("episodes", "horizon", "alpha", "gamma") if k in args}
     with pytest.raises(ValueError, match=rf"^{param}:"):
-        q_learning(args.pop("task"), **args)
+        q_learning(args.pop("task"), args.pop("strategy"), q=QParams(**q_fields), **args)
 
 
 @pytest.mark.parametrize("kw,param", [(dict(alpha=2.0), "alpha"), (dict(gamma=-1.0), "gamma"),
@@ -418,7 +423,7 @@ def test_malformed_map_and_goal_in_a_wall():
         Domain.from_text("rrr\nrr")
     d = Domain.from_text("r-r")
     with pytest.raises(ValueError, match=r"^goal:"):
-        q_learning((1, 0), domain=d, runs=1, episodes=1)
+        q_learning((1, 0), domain=d, runs=1, q=QParams(episodes=1))
 
 
 def test_goal_as_the_only_free_cell_is_rejected_not_a_hang():
@@ -432,7 +437,7 @@ def test_goal_as_the_only_free_cell_is_rejected_not_a_hang():
             "from prlib.exploration import q_learning\n"
             "d = Domain.from_text('-r-')\n"
             "try:\n"
-            "    q_learning(Task((1, 0), domain=d), 'random', runs=1, episodes=1)\n"
+            "    q_learning(Task((1, 0), domain=d), 'random', runs=1)\n"
             "except ValueError as e:\n"
             "    print('ValueError', e)\n")
     try:
@@ -451,7 +456,7 @@ def test_bad_threads():
 
 def test_learn_rejects_mismatched_goals():
     with pytest.raises(ValueError, match=r"^goals:"):
-        learn(np.zeros(3, np.int64), run_seeds(1, 2), exploration.STRATEGIES["random"], QParams())
+        learn(np.zeros(3, np.int64), run_seeds(1, 2), strategy("random"), QParams())
 
 
 def test_a_diagonal_move_does_not_cut_a_wall_corner():
@@ -460,10 +465,10 @@ def test_a_diagonal_move_does_not_cut_a_wall_corner():
     crosses x = 1 while y > 1): walls block the motion, so the robot stays."""
     d = Domain.from_text("rr\n-r")
     r = rng(9)
-    ends = [kernels.move(d.wall, 1.1, 1.05, 3, r) for _ in range(2000)]
+    ends = [kernels.move(d.wall, 1.1, 1.05, 3, kernels.PATH, r) for _ in range(2000)]
     assert all(e == (1.1, 1.05) for e in ends)
     # the same move from (1.5, 0.5), with nothing in the way, always succeeds
-    assert all(kernels.move(d.wall, 1.5, 0.5, 3, r) != (1.5, 0.5) for _ in range(200))
+    assert all(kernels.move(d.wall, 1.5, 0.5, 3, kernels.PATH, r) != (1.5, 0.5) for _ in range(200))
 
 
 def test_kernel_action_count_matches_the_domain():

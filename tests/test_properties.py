@@ -50,13 +50,15 @@ def _assert_inside_free_cell(d: Domain, x: float, y: float):
 @SETTINGS
 @given(text=maps(), seed=seeds, pick=st.integers(0, 10**6),
        u=st.floats(0.0, 1.0, exclude_max=True), v=st.floats(0.0, 1.0, exclude_max=True),
-       actions=st.lists(st.integers(0, 3), min_size=1, max_size=60))
-def test_moves_never_enter_a_wall_nor_leave_the_map(text, seed, pick, u, v, actions):
+       actions=st.lists(st.integers(0, 3), min_size=1, max_size=60),
+       wall_rule=st.sampled_from([kernels.PATH, kernels.ENDPOINT]))
+def test_moves_never_enter_a_wall_nor_leave_the_map(text, seed, pick, u, v, actions, wall_rule):
+    """Under either wall reading a move never ends inside a wall cell or off the map."""
     d = Domain.from_text(text)
     x, y = _start(d, pick, u, v)
     rng = _rng(seed)
     for a in actions:
-        nx, ny = kernels.move(d.wall, x, y, a, rng)
+        nx, ny = kernels.move(d.wall, x, y, a, wall_rule, rng)
         _assert_inside_free_cell(d, nx, ny)
         # Sec. 6: either the move is blocked (the robot stays exactly where it
         # was) or it is the unit move of `a` plus U(-0.2, 0.2) per coordinate.
@@ -68,12 +70,13 @@ def test_moves_never_enter_a_wall_nor_leave_the_map(text, seed, pick, u, v, acti
 
 
 @SETTINGS
-@given(text=maps(), seed=seeds, pick=st.integers(0, 10**6), a=st.integers(0, 3))
-def test_a_move_into_a_wall_or_off_the_map_keeps_the_position(text, seed, pick, a):
+@given(text=maps(), seed=seeds, pick=st.integers(0, 10**6), a=st.integers(0, 3),
+       wall_rule=st.sampled_from([kernels.PATH, kernels.ENDPOINT]))
+def test_a_move_into_a_wall_or_off_the_map_keeps_the_position(text, seed, pick, a, wall_rule):
     d = Domain.from_text(text)
     x, y = _start(d, pick, 0.5, 0.5)  # the cell's centre: noise cannot leave the target cell
     tx, ty = int(x) + MOVES[a][0], int(y) + MOVES[a][1]
-    nx, ny = kernels.move(d.wall, x, y, a, _rng(seed))
+    nx, ny = kernels.move(d.wall, x, y, a, wall_rule, _rng(seed))
     if d.is_free((tx, ty)):
         assert (int(nx), int(ny)) == (tx, ty)
     else:
@@ -101,7 +104,7 @@ def test_episodes_end_by_H_and_only_touch_free_states(text, seed, goal_pick, pol
     for _ in range(n_episodes):
         g, n = kernels.episode(d.wall, free, goal, Q, past, float(psi), float(nu), int(rule),
                                float(eps), float(tau), bool(eps_from_psi), int(H),
-                               float(alpha), float(gamma), rng)
+                               float(alpha), float(gamma), 0, kernels.PATH, rng)
         assert 1 <= n <= H
         # the gain is gamma**(n-1) if the n-th action reached the goal, else 0;
         # only reaching the goal ends an episode before H  (1-ulp slack: numba's pow)
