@@ -46,4 +46,6 @@ def recording():
     try:
         yield _LOG
     finally:
-        _LOG = old if old is None else old + _LOG
+        if old is not None:
+            old.extend(_LOG)
+        _LOG = old

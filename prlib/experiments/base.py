@@ -155,8 +155,9 @@ class Experiment:
 def experiment(name: str, reads, result: type, needs=(), modules=()):
     """Declare an experiment (see the module docstring)."""
     def wrap(body):
-        own = body.__module__.split(".", 1)[1].replace(".", "/")
-        exp = Experiment(name, tuple(reads), tuple(needs), tuple(modules) + (own,), result, body)
+        mod = body.__module__
+        own = (mod.split(".", 1)[1].replace(".", "/"),) if mod.startswith("prlib.") else ()
+        exp = Experiment(name, tuple(reads), tuple(needs), tuple(modules) + own, result, body)
         functools.update_wrapper(exp, body, updated=())
         return exp
     return wrap

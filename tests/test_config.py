@@ -1,0 +1,125 @@
+"""The one configuration (prlib.config): params files map onto it one to one, every
+field is documented, and bad input is refused in one line naming the key."""
+import ast
+import os
+import subprocess
+import sys
+from dataclasses import fields
+
+import pytest
+import yaml
+
+from prlib import config
+from prlib.config import KEYS, PAPER, Config, ConfigError, Readings, from_flat, load
+from prlib.paths import PARAMS, ROOT
+
+
+def test_paper_yaml_is_the_default_configuration_one_to_one():
+    data = yaml.safe_load((PARAMS / "paper.yaml").read_text())
+    assert list(data) == list(KEYS), "paper.yaml must hold every key, in the configuration's order"
+    assert load(PARAMS / "paper.yaml") == Config() == PAPER
+    assert from_flat(PAPER.flat()) == PAPER
+
+
+@pytest.mark.parametrize("name", ["smoke", "repetitions100"])
+def test_other_params_files_load_and_differ_from_the_paper(name):
+    cfg = load(PARAMS / f"{name}.yaml")
+    assert cfg != PAPER
+    assert set(yaml.safe_load((PARAMS / f"{name}.yaml").read_text())) <= set(KEYS)
+
+
+def test_the_papers_settings():
+    """The values the paper gives (Sec. 6, 6.1, 6.3), independent of params/paper.yaml."""
+    c = PAPER
+    assert (c.q.alpha, c.q.gamma, c.q.episodes, c.q.horizon, c.runs) == (0.05, 0.95, 2000, 100, 10)
+    assert (c.exploration.eps_step, c.exploration.tau_step) == (0.0005, 5.0)
+    assert (c.reuse.psi, c.reuse.nu, c.prq.tau0, c.prq.dtau) == (1.0, 0.95, 0.0, 0.05)
+    assert (c.plpr.n_tasks, c.plpr.deltas) == (50, (0.0, 0.25, 0.5, 0.75, 1.0))
+
+
+def test_every_field_has_a_docstring():
+    """Each field of every section carries a docstring (the string after it)."""
+    tree = ast.parse((ROOT / "prlib" / "config.py").read_text())
+    missing = []
+    for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
+        body = cls.body
+        for i, node in enumerate(body):
+            if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
+                nxt = body[i + 1] if i + 1 < len(body) else None
+                is_section = isinstance(node.value, ast.Call) and getattr(node.value.func, "id", "") == "field"
+                documented = isinstance(nxt, ast.Expr) and isinstance(nxt.value, ast.Constant)
+                if not documented and not is_section:
+                    missing.append(f"{cls.name}.{node.target.id}")
+    assert not missing, f"fields without a docstring: {missing}"
+
+
+def test_flat_keys_are_unique_and_cover_every_field():
+    n = sum(len(fields(f.default_factory)) if f.default_factory is not config.dataclasses.MISSING else 1
+            for f in fields(Config))
+    assert len(KEYS) == n
+
+
+def test_unknown_key_names_it_and_lists_the_known_keys():
+    with pytest.raises(ConfigError, match=r"unknown key 'episode'; known keys are seed, runs, .*episodes"):
+        from_flat({"episode": 10})
+
+
+@pytest.mark.parametrize("key,value,message", [
+    ("runs", -1, r"runs: must be an integer >= 2, got -1"),
+    ("episodes", 0, r"episodes: must be an integer >= 1"),
+    ("alpha", 1.5, r"alpha: must be in \[0.0, 1.0\]"),
+    ("deltas", [0.2, 1.3], r"deltas\[1\]: must be in \[0.0, 1.0\]"),
+    ("wall", "door", r"wall: must be one of 'path', 'endpoint', got 'door'"),
+    ("gain", "h+1", r"gain: must be one of 'h-1', 'h'"),
+    ("strategies", ["random", "softmax"], r"strategies\[1\]: must be one of"),
+    ("theory_deltas", [0.3], r"theory_deltas: 0.3 is not one of deltas"),
+])
+def test_bad_value_names_the_key_and_its_range(key, value, message):
+    with pytest.raises(ConfigError, match=message):
+        from_flat({key: value})
+
+
+def test_malformed_yaml_names_the_file_and_line(tmp_path):
+    p = tmp_path / "bad.yaml"
+    p.write_text("runs: 3\nepisodes: [1, 2\nseed: 1\n")
+    with pytest.raises(ConfigError, match=r"bad.yaml: line \d+, column \d+ malformed YAML"):
+        load(p)
+
+
+def test_readings_name_and_flip():
+    assert Readings().name == "default"
+    assert PAPER.with_readings(wall="endpoint", nu_sec63=0.05).readings.name == "wall=endpoint+nu_sec63=0.05"
+    assert PAPER.flip("w_omega").readings.w_omega == "greedy"
+    assert PAPER.flip("w_omega").flip("w_omega") == PAPER
+    for r, (default, _) in config.ALTERNATIVES.items():
+        assert getattr(PAPER.readings, r) == default
+    with pytest.raises(ValueError, match=r"^reading: must be one of"):
+        PAPER.flip("alpha")
+
+
+@pytest.mark.parametrize("text,message", [
+    ("episode: 10\n", "unknown key 'episode'"),
+    ("runs: -3\n", "runs: must be an integer >= 2, got -3"),
+    ("runs: [\n", "malformed YAML"),
+])
+def test_reproduce_refuses_bad_params_in_one_line_touching_nothing(tmp_path, text, message):
+    p = tmp_path / "p.yaml"
+    p.write_text(text)
+    cache, out = tmp_path / "cache", tmp_path / "out"
+    env = dict(os.environ, PRLIB_CACHE=str(cache), PRLIB_OUTPUT=str(out))
+    r = subprocess.run([sys.executable, "-m", "prlib.reproduce", "--params", str(p)],
+                       capture_output=True, text=True, env=env, cwd=ROOT, timeout=120)
+    assert r.returncode == 2
+    assert r.stderr.count("\n") == 1 and message in r.stderr and "Traceback" not in r.stderr
+    assert not cache.exists() and not out.exists()
+
+
+def test_make_reproduce_refuses_bad_params(tmp_path):
+    p = tmp_path / "p.yaml"
+    p.write_text("episode: 10\n")
+    env = dict(os.environ, PRLIB_CACHE=str(tmp_path / "cache"), PRLIB_OUTPUT=str(tmp_path / "out"))
+    r = subprocess.run(["make", "-s", "reproduce", f"PARAMS={p}"], capture_output=True, text=True,
+                       env=env, cwd=ROOT, timeout=300)
+    assert r.returncode != 0 and "unknown key 'episode'" in r.stderr
+    assert "Traceback" not in r.stderr
+    assert not (tmp_path / "cache").exists()
