@@ -43,8 +43,10 @@ TARGET = 20e6  # steps/s on one core (issue 2)
 
 
 # ------------------------------------------------------------------ the engine
-def engine(n_threads: int, runs: int = RUNS, episodes: int = EPISODES) -> tuple[int, float]:
-    """``kernels.learn_runs`` on the epsilon-greedy workload, on ``n_threads`` threads."""
+def engine(n_threads: int, runs: int = RUNS, episodes: int = EPISODES,
+           wall_rule: int = kernels.PATH) -> tuple[int, float]:
+    """``kernels.learn_runs`` on the epsilon-greedy workload, on ``n_threads`` threads,
+    under the ``wall_rule`` reading (the default dynamics: PATH)."""
     goal = task("omega").state
     seeds = run_seeds(SEED, runs)
     goals = np.full(runs, goal, dtype=np.int64)
@@ -56,8 +58,8 @@ def engine(n_threads: int, runs: int = RUNS, episodes: int = EPISODES) -> tuple[
     with exploration.threads(n_threads):
         t0 = time.perf_counter()
         kernels.learn_runs(seeds, goals, OFFICE.wall, OFFICE.free_states, kernels.EGREEDY,
-                           EPS0, DEPS, 0.0, 0.0, episodes, HORIZON, ALPHA, GAMMA, library,
-                           past_index, 0.0, 1.0, False, Q, gains, steps)
+                           EPS0, DEPS, 0.0, 0.0, episodes, HORIZON, ALPHA, GAMMA, 0, wall_rule,
+                           library, past_index, 0.0, 1.0, False, Q, gains, steps)
         dt = time.perf_counter() - t0
     engine.last_gain = float(gains.mean())
     engine.last_steps = steps

@@ -43,8 +43,10 @@ import numpy as np
 
 import bench_engine as be  # benchmarks/ is sys.path[0] when run as a script
 from prlib.domain import OFFICE, Domain, task
-from prlib.exploration import STRATEGIES, QParams, learn, q_learning
-from prlib.paths import figures_dir
+from prlib import kernels as K
+from prlib.config import PRQParams, QParams, ReuseParams
+from prlib.exploration import learn, q_learning, strategy
+from prlib.paths import FIGURES
 from prlib.results import run_seeds
 from prlib.reuse import pi_reuse, prq_learning
 
@@ -52,7 +54,7 @@ HERE = Path(__file__).resolve().parent
 BUILD = HERE / "_build"  # git-ignored
 SOURCE = HERE / "reference.c"
 TARGET_C_RATIO = 0.8  # issue 6: engine >= 0.8 x C per core
-TARGET_REPRODUCE_S = {"paper.yaml": 120.0, "repetitions100.yaml": 900.0}
+TARGET_REPRODUCE_S = {"paper": 90.0, "repetitions100": 900.0}
 
 
 @dataclass(frozen=True)
@@ -109,25 +111,27 @@ def engine_egreedy(w: Workload, n_threads: int) -> tuple[int, float]:
     return be.engine(n_threads, runs=w.runs, episodes=w.episodes)
 
 
+def engine_endpoint(w: Workload, n_threads: int) -> tuple[int, float]:
+    """The same under the ``endpoint`` wall reading (the rule's cost, both readings)."""
+    return be.engine(n_threads, runs=w.runs, episodes=w.episodes, wall_rule=K.ENDPOINT)
+
+
 def fixed_library(w: Workload, names=("omega1", "omega2", "omega3", "omega4")) -> np.ndarray:
     """A few fixed past policies: greedy policies learned on the tasks of Fig. 1."""
-    return np.stack([q_learning(n, "egreedy", runs=1, seed=w.seed + i, episodes=w.episodes,
-                                horizon=w.horizon, alpha=w.alpha, gamma=w.gamma).policies()[0]
+    return np.stack([q_learning(n, "egreedy", runs=1, seed=w.seed + i, q=w.q).policies()[0]
                      for i, n in enumerate(names)])
 
 
 def engine_pi_reuse(w: Workload, n_threads: int, library: np.ndarray) -> tuple[int, float]:
     """pi-reuse (Table 1) of the first fixed policy, psi = 1, nu = 0.95."""
-    return _timed(lambda: pi_reuse(library[0], w.task, psi=1.0, nu=0.95, runs=w.runs,
-                                   seed=w.seed, episodes=w.episodes, horizon=w.horizon,
-                                   alpha=w.alpha, gamma=w.gamma, n_threads=n_threads))
+    return _timed(lambda: pi_reuse(library[0], w.task, ReuseParams(psi=1.0, nu=0.95), runs=w.runs,
+                                   seed=w.seed, q=w.q, n_threads=n_threads))
 
 
 def engine_prq(w: Workload, n_threads: int, library: np.ndarray) -> tuple[int, float]:
     """PRQ-Learning (Table 2) reusing all the fixed policies, tau += 0.05 per episode."""
-    return _timed(lambda: prq_learning(w.task, library, tau0=0.0, dtau=0.05, runs=w.runs,
-                                       seed=w.seed, episodes=w.episodes, horizon=w.horizon,
-                                       alpha=w.alpha, gamma=w.gamma, trace=False,
+    return _timed(lambda: prq_learning(w.task, library, runs=w.runs, seed=w.seed, q=w.q,
+                                       prq_params=PRQParams(tau0=0.0, dtau=0.05), trace=False,
                                        n_threads=n_threads))
 
 
@@ -177,7 +181,7 @@ def validate_c(exe: Path, w: Workload, runs: int = 100, z_max: float = 4.0) -> t
     C root seed + 1), two-sample z test |z| < z_max.  (2) With the same seeds
     the SplitMix64 streams are drawn in the same order, so the episode lengths
     should agree run by run."""
-    eng = learn(np.full(runs, w.goal), w.seeds(runs=runs), STRATEGIES["egreedy"], w.q)
+    eng = learn(np.full(runs, w.goal), w.seeds(runs=runs), strategy("egreedy"), w.q)
     c = c_loop(exe, w, w.seeds(root=w.seed + 1, runs=runs))
     lines, ok = [], True
     for name, e, cv in (("mean gain W", eng.W, c["W"]),
@@ -198,16 +202,16 @@ def validate_c(exe: Path, w: Workload, runs: int = 100, z_max: float = 4.0) -> t
 
 # ---------------------------------------------------------------- make reproduce
 def reproduce_timings(path: Path | None = None) -> list[str]:
-    path = path or figures_dir() / "timings.json"
+    path = path or FIGURES / "timings.json"
     if not path.exists():
         return [f"{path} not found: run `make reproduce` first"]
     data = json.loads(path.read_text())
     secs = data.get("seconds", {})
-    lines = [f"params: {data.get('params', '?')}"]
+    lines = [f"run: {data.get('run', '?')}"]
     lines += [f"{name:>32}: {s:8.1f} s" for name, s in secs.items() if name != "total"]
     total = secs.get("total")
     if total is not None:
-        target = TARGET_REPRODUCE_S.get(data.get("params"))
+        target = TARGET_REPRODUCE_S.get(data.get("run"))
         verdict = f" (target <= {target:.0f} s: {'met' if total <= target else 'NOT met'})" if target else ""
         lines.append(f"{'total':>32}: {total:8.1f} s{verdict}")
     return lines
@@ -220,7 +224,7 @@ def measure(w: Workload, repeat: int, python_episodes: int = 300) -> dict:
 
     two = min(2, numba.config.NUMBA_NUM_THREADS)
     library = fixed_library(w)
-    kernels = {"egreedy": engine_egreedy,
+    kernels = {"egreedy": engine_egreedy, "endpoint": engine_endpoint,
                "pi_reuse": lambda w, t: engine_pi_reuse(w, t, library),
                "prq": lambda w, t: engine_prq(w, t, library)}
     small = Workload(**{**asdict(w), "runs": 2, "episodes": 5})
