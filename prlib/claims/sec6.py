@@ -2,7 +2,7 @@
 
 "Start" and "end" are the first and last K / 10 episodes (200 of K = 2000);
 each run contributes its window mean; "significantly above" is a difference
-of means beyond :data:`prlib.claims.rules.Z` Welch standard errors.  The rules
+of means beyond 2 Welch standard errors (`prlib.claims.rules.Z`).  The rules
 were fixed from the paper's words (Sec. 6) before any result was seen.
 """
 from __future__ import annotations
