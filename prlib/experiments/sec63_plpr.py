@@ -4,7 +4,8 @@ Each of ``runs`` executions performs the ``n_tasks`` tasks in its own random
 order with PLPR, once per delta, from an empty library (:func:`plpr`); the same
 orders are learned from scratch by each strategy of Fig. 9(b)
 (:func:`scratch`).  pi-reuse inside PRQ-Learning uses psi and the ``nu_sec63``
-reading of upsilon.
+reading of upsilon.  :func:`plpr_readings` runs PLPR under the configuration's
+readings and under the alternatives the claims are judged beside.
 """
 from __future__ import annotations
 
@@ -74,6 +75,14 @@ class PLPRRun(Result):
         if not len(hit):
             raise ValueError(f"delta: {delta} is not one of this run's deltas {self.deltas.tolist()}")
         return int(hit[0])
+
+    def final_size(self, delta: float) -> np.ndarray:
+        """The final library size of every execution at ``delta`` (executions,)."""
+        return self.lib_size[self.index(delta), :, -1]
+
+    def gains(self, delta: float) -> np.ndarray:
+        """The gain of every task at ``delta`` in performance order (executions x tasks)."""
+        return self.gain[self.index(delta)]
 
     def members(self, d: int, e: int) -> tuple[np.ndarray, np.ndarray]:
         """Positions (in execution e's order) whose policy joined the final library at
@@ -149,6 +158,17 @@ def plpr(c, o: Orders) -> PLPRRun:
     return PLPRRun(np.array(deltas), o.order, o.goals, **out)
 
 
+#: The readings the claims of Sec. 6.3 are also judged under, each flipped alone
+#: (:meth:`prlib.config.Config.flip`): the W_Omega of Eq. 4 and 6, and upsilon.
+ALTERNATIVE_READINGS = ("w_omega", "nu_sec63")
+
+
+def plpr_readings(cfg) -> dict:
+    """:func:`plpr` under ``cfg``'s own readings (first) and with each of
+    :data:`ALTERNATIVE_READINGS` flipped, keyed by ``readings.name``."""
+    return {c.readings.name: plpr(c) for c in (cfg, *(cfg.flip(k) for k in ALTERNATIVE_READINGS))}
+
+
 @dataclass
 class Scratch(Result):
     """Fig. 9(b): ``gain[s, e, t]``, the average gain of the t-th task of execution e's
@@ -157,6 +177,13 @@ class Scratch(Result):
     strategies: np.ndarray
     order: np.ndarray
     gain: np.ndarray
+
+    def of(self, name: str) -> np.ndarray:
+        """The gains (executions x tasks) of one strategy."""
+        names = [str(s) for s in self.strategies]
+        if name not in names:
+            raise ValueError(f"strategy: {name!r} is not one of this run's strategies {names}")
+        return self.gain[names.index(name)]
 
 
 @experiment("sec63/scratch", result=Scratch, needs=(orders,),
