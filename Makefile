@@ -1,12 +1,15 @@
 # The two commands: `make reproduce` (every figure and the claims table at the
 # paper's scale) and `make test`.  Both create .venv from requirements.txt.
+# Also: `make readings` (every notebook under each reading of the paper's open
+# choices), `make report` (static HTML of the executed notebooks), `make smoke`,
+# `make bench`.
 PY      ?= python3
 VENV    := .venv
 BIN     := $(VENV)/bin
 PARAMS  ?= params/paper.yaml
 export PYTHONHASHSEED := 0
 
-.PHONY: reproduce smoke test bench venv clean-cache
+.PHONY: reproduce readings report smoke test bench venv clean-cache
 
 $(BIN)/.installed: requirements.txt pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -20,8 +23,14 @@ venv: $(BIN)/.installed
 reproduce: venv
 	$(BIN)/python -m prlib.reproduce --params $(PARAMS)
 
+readings: venv
+	$(BIN)/python -m prlib.reproduce --readings
+
+report: venv
+	$(BIN)/python -m prlib.report
+
 smoke: venv
-	$(BIN)/python -m prlib.reproduce --params params/smoke.yaml --output build/smoke
+	$(BIN)/python -m prlib.reproduce --params params/smoke.yaml
 
 test: venv
 	$(BIN)/python -m pytest -q

@@ -107,6 +107,20 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     return records
 
 
+def readings_matrix() -> int:
+    """``make readings``: every reading set of :data:`prlib.experiments.readings.READING_SETS`."""
+    from .experiments import readings as R
+
+    t0 = time.perf_counter()
+    for name, changes, _ in R.READING_SETS:
+        run(R.config_of(changes), R.folder(name), R.NOTEBOOKS, label=f" {name}")
+    path = R.write_matrix()
+    print(f"[readings] wrote {path.relative_to(ROOT)}")
+    run(config.PAPER, None, ["06"])
+    print(f"[readings] total {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--params", default=str(PARAMS / "paper.yaml"), help="a params/*.yaml file")
@@ -114,7 +128,12 @@ def main(argv=None) -> int:
                     help="write figures, claims and executed notebooks here (never the committed "
                          "figures/ unless the params are the paper's)")
     ap.add_argument("--only", nargs="*", default=None, help="notebook name prefixes, e.g. 01 03")
+    ap.add_argument("--readings", action="store_true",
+                    help="run notebooks 01-05 under every reading set into build/readings/<name>/, "
+                         "write figures/readings/matrix.json and execute notebook 06")
     args = ap.parse_args(argv)
+    if args.readings:
+        return readings_matrix()
     try:
         cfg = config.load(args.params)
         out = Path(args.output).resolve() if args.output else None
