@@ -12,12 +12,14 @@ cluster unchanged, through joblib's Dask backend::
 
     import joblib
     from dask.distributed import Client
+    from prlib.config import ReuseParams
     from prlib.exploration import q_learning
     from prlib.reuse import reuse_gain
     from prlib.sweep import grid, sweep
 
     pi = q_learning("omega", runs=1, seed=1).policies()[0]      # a past policy
-    params = grid(past_policy=[pi], task=["omega1", "omega2"], nu=[0.9, 0.95],
+    params = grid(past_policy=[pi], task=["omega1", "omega2"],
+                  reuse=[ReuseParams(nu=0.9), ReuseParams(nu=0.95)],
                   seed=range(10), n_threads=[1])               # 40 calls
     client = Client(processes=False, n_workers=1, threads_per_worker=2)
     # or Client("tcp://scheduler:8786") for a real cluster

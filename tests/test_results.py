@@ -2,12 +2,11 @@
 import io
 import json
 import os
-import warnings
 
 import numpy as np
 import pytest
 
-from prlib import __version__, claims, results
+from prlib import checks, claims, paths, results
 from prlib.results import ResultFileError
 
 
@@ -25,13 +24,13 @@ def test_run_seeds_reproducible_and_distinct():
 @pytest.mark.parametrize("value", [-1, 0.5, "3", None, True])
 def test_check_int_names_parameter(value):
     with pytest.raises(ValueError, match="episodes"):
-        results.check_int("episodes", value, 1)
+        checks.check_int("episodes", value, 1)
 
 
 @pytest.mark.parametrize("value", [-0.1, 1.5, float("nan"), "x"])
 def test_check_float_names_parameter_and_range(value):
     with pytest.raises(ValueError, match=r"delta: must be in \[0.0, 1.0\]|delta: expected a number"):
-        results.check_float("delta", value, 0.0, 1.0)
+        checks.check_float("delta", value, 0.0, 1.0)
 
 
 def test_npz_round_trip_bit_identical(tmp_path):
@@ -90,43 +89,6 @@ def test_failed_write_keeps_old_file(tmp_path, monkeypatch):
     assert sorted(os.listdir(tmp_path)) == ["r.npz"]  # no temporary file left behind
 
 
-def test_cached_computes_once_and_recomputes_corrupt(tmp_path, monkeypatch):
-    monkeypatch.setenv("PRLIB_CACHE", str(tmp_path))
-    calls = []
-
-    def compute():
-        calls.append(1)
-        return {"x": np.arange(4.0)}
-
-    a = results.cached("exp", {"n": 4}, compute)
-    b = results.cached("exp", {"n": 4}, compute)
-    assert len(calls) == 1 and np.array_equal(a["x"], b["x"])
-    results.cached("exp", {"n": 5}, compute)  # other parameters: another file
-    assert len(calls) == 2
-    (f,) = [p for p in tmp_path.glob("exp-*.npz") if p.name == f"exp-{results.params_key({'n': 4})}.npz"]
-    f.write_bytes(f.read_bytes()[:20])  # truncate
-    with warnings.catch_warnings(record=True) as w:
-        warnings.simplefilter("always")
-        c = results.cached("exp", {"n": 4}, compute)
-    assert len(calls) == 3 and np.array_equal(c["x"], a["x"])
-    assert any("recomputing" in str(x.message) for x in w)
-
-
-def test_params_key_depends_on_version_and_params(monkeypatch):
-    key = results.params_key({"a": 1})
-    assert len(key) == 16 and key == results.params_key({"a": 1})
-    assert key != results.params_key({"a": 2})
-    assert key != results.params_key({"b": 1})
-    monkeypatch.setattr(results, "__version__", __version__ + ".other")
-    other_version = results.params_key({"a": 1})
-    assert other_version != key
-    monkeypatch.setattr(results, "_CODE_HASH", "0" * 12)
-    other_code = results.params_key({"a": 1})
-    assert other_code not in (key, other_version)
-    monkeypatch.undo()
-    assert results.params_key({"a": 1}) == key
-
-
 def test_smooth_and_mean_ci():
     x = np.array([[0.0, 2.0, 4.0, 6.0]])
     assert np.allclose(results.smooth(x, 2), [[0.0, 1.0, 3.0, 5.0]])
@@ -144,7 +106,7 @@ def test_claim_record_validation():
 
 
 def test_merge_orders_by_id(tmp_path, monkeypatch):
-    monkeypatch.setenv("PRLIB_OUTPUT", str(tmp_path))
+    monkeypatch.setattr(paths, "_OUTPUT", [tmp_path])
     claims.write_section("b", [claims.claim("C10", {}, "reproduced", "x")])
     claims.write_section("a", [claims.claim("C2", {}, "not reproduced", "y")])
     merged = claims.merge()

@@ -4,6 +4,7 @@ import time
 import numpy as np
 import pytest
 
+from prlib.config import QParams
 from prlib.exploration import q_learning
 from prlib.sweep import grid, seed_of, sweep
 
@@ -16,7 +17,7 @@ def _draws(delta, nu, seed):
 
 def _engine(task, seed):
     """The real kernels, tiny budget, one thread per call."""
-    res = q_learning(task, "egreedy", runs=2, seed=seed, episodes=30, n_threads=1)
+    res = q_learning(task, "egreedy", runs=2, seed=seed, q=QParams(episodes=30), n_threads=1)
     return res.gains, res.steps
 
 
