@@ -3,9 +3,26 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
-import seaborn as sns
 
-from . import BAND, PAPER_STYLE, STRATEGY_COLORS, band, draw_map, paper_line, save
+from . import BAND, STRATEGY_COLORS, band, draw_map, paper_line, save
+
+#: One clearly distinct colour per delta (none of them a colour of STRATEGY_COLORS).
+DELTA_COLORS = {0.0: "#D55E00", 0.25: "#332288", 0.5: "#44AA99", 0.75: "#DDAA33", 1.0: "#AA4499"}
+#: Display names of the from-scratch strategies of Fig. 9(b).
+FIG9_LABELS = {"random": "random", "1-greedy": "1-greedy", "egreedy": "ε-greedy",
+               "boltzmann": "Boltzmann"}
+#: Softer style of a fact of the domain (not a value of the paper's figures).
+_DOMAIN_STYLE = dict(color="0.45", lw=0.9, ls=":", zorder=1)
+
+
+def _delta_color(delta: float, i: int):
+    return DELTA_COLORS.get(round(float(delta), 6), plt.get_cmap("tab10")(i % 10))
+
+
+def _legend_below(fig, ax, ncol: int, y: float = -0.16):
+    """The axes' legend under the plot, off the data."""
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, y), ncol=ncol, fontsize=8, frameon=False)
+
 
 def _room_ids(ax, domain, avoid=()):
     """Write each room's id at the room cell nearest its centre that is not in ``avoid``."""
@@ -40,56 +57,64 @@ def fig6_task_distribution(domain, tasks, name: str | None = None):
     return save(fig, name)
 
 
-def fig7_library_size(results, name: str | None = None, n_rooms: int | None = None):
-    """Fig. 7: library size against the number of tasks performed, one curve
-    per delta, mean ± 1 std over the executions.
+def fig7_library_size(runs, n_rooms: int | None = None, name: str | None = None):
+    """Fig. 7: library size against the number of tasks performed, one curve per delta,
+    mean ± 1 std over the executions (or the 95 % CI, :func:`set_band`).
 
-    ``results`` is one :func:`prlib.library.run_plpr` result or a dict
-    label -> result (one panel each, e.g. the readings of W_Omega and nu).
+    ``runs`` is one :class:`~prlib.experiments.sec63_plpr.PLPRRun` or a dict readings
+    label -> PLPRRun (one panel each, the run's own readings first).  Dashed: the
+    paper's values the claim turns on (about 14 at delta = 0.25, almost all at
+    delta = 1); dotted: the domain's ``n_rooms`` and "every policy stored".
     """
-    if isinstance(results, dict) and "lib_size" in results:
-        results = {"": results}
-    fig, axes = plt.subplots(1, len(results), figsize=(6.4 * len(results), 4.6),
-                             sharey=True, squeeze=False)
-    for ax, (label, r) in zip(axes[0], results.items()):
-        size = np.asarray(r["lib_size"])
-        nd, ne, nt = size.shape
+    runs = runs if isinstance(runs, dict) else {"": runs}
+    fig, axes = plt.subplots(1, len(runs), figsize=(4.6 * len(runs) + 0.6, 4.4), sharey=True,
+                             squeeze=False)
+    for ax, (label, r) in zip(axes[0], runs.items()):
+        nd, ne, nt = r.lib_size.shape
         x = np.arange(1, nt + 1)
-        for d, delta in enumerate(r["deltas"]):
-            band(ax, x, size[d], label=f"δ = {delta:g}")
-        ax.plot(x, x, ls=":", color="0.6", lw=1, label="every policy stored")
+        for d, delta in enumerate(r.deltas):
+            band(ax, x, r.lib_size[d], label=f"δ = {delta:g}", color=_delta_color(delta, d))
+        ax.plot(x, x, **_DOMAIN_STYLE, label="every policy stored")
+        # the two labels share one line above both, where no curve runs
+        paper_line(ax, 14, "")
+        text = "paper: δ = 0.25 ≈ 14 (dashed)"
         if n_rooms:
-            ax.axhline(n_rooms, ls="--", color="0.4", lw=1, label=f"{n_rooms} rooms")
+            ax.axhline(n_rooms, **_DOMAIN_STYLE)
+            text = f"{n_rooms} rooms (dotted); {text}"
+        ax.text(0.99, max(14, n_rooms or 0) + 0.4, text, transform=ax.get_yaxis_transform(),
+                ha="right", va="bottom", fontsize=8)
+        paper_line(ax, nt, f"paper: δ = 1 almost all {nt}", va="bottom")
         ax.set_xlim(1, nt)
-        ax.set_ylim(0, nt + 1)
+        ax.set_ylim(0, nt * 1.08)
         ax.set_xlabel("tasks performed")
-        ax.set_title(f"{label + ': ' if label else ''}mean ± 1 std over {ne} executions",
-                     fontsize=10)
+        spread = "± 1 std" if BAND["kind"] == "std" else "with 95 % CI"
+        ax.set_title(f"{label + ': ' if label else ''}mean {spread}, {ne} executions", fontsize=10)
     axes[0, 0].set_ylabel("policies in the library")
-    axes[0, 0].legend(loc="upper left", fontsize=8)
-    fig.tight_layout()
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False,
+               bbox_to_anchor=(0.5, -0.02))
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
     return save(fig, name)
 
 
-def fig8_core_policies(result, tasks, d: int, execution: int = 0, name: str | None = None):
-    """Fig. 8: the final library of one execution at delta index ``d``.
+def fig8_core_policies(run, delta: float = 0.25, execution: int = 0, name: str | None = None):
+    """Fig. 8: the final library of one execution at ``delta``
+    (:class:`~prlib.experiments.sec63_plpr.PLPRRun`).
 
-    Top: every task's goal (outlined) and the core-policies' goals (shaded)
-    on the map with its numbered rooms.  Bottom: how many rooms hold no,
-    exactly one, or several core-policies, in that execution and as the mean
-    ± std over all executions.
+    Top: every task's goal (outlined) and the core-policies' goals (filled) on the map
+    with its numbered rooms.  Bottom: how many rooms hold no, exactly one, or several
+    core-policies, in that execution and as the mean ± std over all executions.
     """
     from matplotlib.patches import Rectangle
 
-    from ..library import library_of, library_rooms
-
-    domain = tasks[0].domain
-    lib = library_of(result, d, execution, tasks)
-    counts = library_rooms(result, d, tasks)  # executions x rooms
+    d = run.index(delta)
+    lib = run.library(d, execution)
+    domain = lib.domain
+    counts = run.rooms(d)  # executions x rooms
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(7.6, 8.6), layout="constrained",
                                  gridspec_kw={"height_ratios": [3.0, 1]})
     draw_map(ax, domain)
-    goals = np.array([t.goal for t in tasks]).reshape(-1, 2)
+    goals = np.asarray(run.goals).reshape(-1, 2)
     for x, y in goals:
         ax.add_patch(Rectangle((x + 0.12, y + 0.12), 0.76, 0.76, fill=False, ec="crimson",
                                lw=1.4, zorder=3))
@@ -99,52 +124,58 @@ def fig8_core_policies(result, tasks, d: int, execution: int = 0, name: str | No
     ax.plot([], [], "s", mfc="none", mec="crimson", label="goal of a task")
     ax.plot([], [], "s", color="crimson", label="goal of a core-policy")
     ax.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
-    delta = float(result["deltas"][d])
-    ax.set_title(f"δ = {delta:g}, execution {execution}: {len(lib)} core-policies "
-                 f"after {len(goals)} tasks", fontsize=10)
+    ax.set_title(f"δ = {float(delta):g}, execution {execution}: {len(lib)} core-policies "
+                 f"after {len(goals)} tasks (paper's example: 14)", fontsize=10)
     cats = {"none": counts == 0, "exactly one": counts == 1, "several": counts >= 2}
     k = np.arange(len(cats))
-    shown = [v[execution].sum() for v in cats.values()]
+    shown = [int(v[execution].sum()) for v in cats.values()]
     per_exec = np.array([v.sum(axis=1) for v in cats.values()])  # categories x executions
     bx.bar(k - 0.2, shown, 0.4, label=f"execution {execution}", color="crimson")
     bx.bar(k + 0.2, per_exec.mean(axis=1), 0.4, yerr=per_exec.std(axis=1), capsize=3,
            label=f"mean ± std, {counts.shape[0]} executions", color="0.55")
     for i, v in enumerate(shown):
         bx.text(i - 0.2, v + 0.2, str(v), ha="center", va="bottom", fontsize=8)
+    bx.axhline(domain.n_rooms / 2, **_DOMAIN_STYLE)
+    bx.text(0.99, domain.n_rooms / 2, "half the rooms", transform=bx.get_yaxis_transform(),
+            ha="right", va="bottom", fontsize=8, color="0.35")
     bx.set_xticks(k, list(cats))
     bx.set_xlabel("core-policies in the room")
     bx.set_ylabel(f"rooms (of {domain.n_rooms})")
     bx.set_ylim(0, domain.n_rooms)
-    bx.legend(fontsize=8)
+    bx.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
     return save(fig, name)
 
 
-#: Display names of the from-scratch strategies of Fig. 9(b).
-FIG9_LABELS = {"random": "random", "1-greedy": "1-greedy", "egreedy": "ε-greedy",
-               "boltzmann": "Boltzmann"}
-
-
-def fig9_plpr_gain(result, scratch, name: str | None = None):
-    """Fig. 9: (a) the average gain of each task in performance order with
-    PLPR, one curve per delta; (b) the same task sequences learned from
-    scratch, one curve per strategy.  Mean over the executions, with the 95 %
-    confidence band of the mean whatever :func:`set_band` says: with five
-    overlapping curves, +-1 std bands would hide them."""
-    gain = np.asarray(result["gain"])
-    nd, ne, nt = gain.shape
+def fig9_plpr_gain(run, scratch, name: str | None = None):
+    """Fig. 9: (a) the average gain of each task in performance order with PLPR, one
+    curve per delta; (b) the same task sequences learned from scratch, one curve per
+    strategy (:class:`~prlib.experiments.sec63_plpr.Scratch`).  Mean over the
+    executions with the 95 % confidence band of the mean whatever :func:`set_band` says
+    (+-1 std bands would hide five overlapping curves).  Dashed: the paper's values
+    (0.2 and 0.16 in (a), 0.12 in (b))."""
+    nd, ne, nt = run.gain.shape
     x = np.arange(1, nt + 1)
-    fig, (a, b) = plt.subplots(1, 2, figsize=(12.5, 4.6), sharey=True)
-    for d, delta in enumerate(result["deltas"]):
-        band(a, x, gain[d], f"δ = {delta:g}", kind="ci")
-    sg = np.asarray(scratch["gain"])
-    for i, s in enumerate(scratch["strategies"]):
-        band(b, x, sg[i], FIG9_LABELS.get(str(s), str(s)), kind="ci")
-    for ax, t in ((a, "(a) PLPR"), (b, "(b) from scratch")):
+    fig, (a, b) = plt.subplots(1, 2, figsize=(12.5, 4.8), sharey=True)
+    for d, delta in enumerate(run.deltas):
+        band(a, x, run.gain[d], f"δ = {delta:g}", color=_delta_color(delta, d), kind="ci")
+    for s in scratch.strategies:
+        band(b, x, scratch.of(str(s)), FIG9_LABELS.get(str(s), str(s)),
+             color=STRATEGY_COLORS.get(str(s)), kind="ci")
+    # labelled in the empty band under the curves, not on them
+    paper_line(a, 0.2, "")
+    paper_line(a, 0.16, "")
+    a.text(0.99, 0.15, "dashed, the paper's values:\nδ ≥ 0.25 \"more than 0.2\" (upper),\n"
+           "δ = 0 \"around 0.16\" (lower)", transform=a.get_yaxis_transform(), ha="right",
+           va="top", fontsize=8)
+    paper_line(b, 0.12, "")
+    b.text(0.99, 0.075, "dashed, the paper's value: every strategy \"around 0.12\"",
+           transform=b.get_yaxis_transform(), ha="right", va="top", fontsize=8)
+    for ax, t, n in ((a, "(a) PLPR", nd), (b, "(b) from scratch", len(scratch.strategies))):
         ax.set_xlim(1, nt)
         ax.set_xlabel("task (in performance order)")
         ax.set_title(f"{t}: mean over {ne} executions, 95 % CI band", fontsize=10)
-        ax.legend(loc="lower right", fontsize=8, ncol=2)
-    a.set_ylim(bottom=0)
+        _legend_below(fig, ax, ncol=n)
+    a.set_ylim(0, max(0.35, float(np.nanmax(run.gain.mean(axis=1))) * 1.1))
     a.set_ylabel("average gain of the task (K episodes)")
     fig.tight_layout()
     return save(fig, name)
