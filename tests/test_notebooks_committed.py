@@ -1,13 +1,16 @@
-"""The committed notebooks are real, executed reproductions (nbval stays meaningful).
+"""The committed notebooks are real, executed reproductions (nbval stays meaningful),
+and thin, reader-first documents.
 
 nbval (``--nbval-lax``) only compares the cells marked ``# NBVAL_CHECK_OUTPUT``
 against their *committed* outputs, so a notebook committed without outputs
 would pass vacuously.  Every committed ``notebooks/NN_*.ipynb`` must therefore
-carry its outputs (no errors), have one ``parameters``-tagged cell of literal
-assignments only (papermill injects the params/*.yaml values after it), and
-be one of the notebooks ``make reproduce`` runs.
+carry its outputs (no errors), have one ``parameters``-tagged cell that is the
+literal image of params/paper.yaml (papermill injects other values after it),
+keep its code cells short, show no machine path in any output, have at most
+one conventions section, and be one of the notebooks ``make reproduce`` runs.
 """
 import ast
+import re
 import subprocess
 from pathlib import Path
 
@@ -19,8 +22,12 @@ from prlib.paths import ROOT
 from prlib.reproduce import notebooks
 
 NB_DIR = ROOT / "notebooks"
-#: Every notebook takes the paper's settings as parameters (params/paper.yaml).
-PAPER_PARAMS = set(yaml.safe_load((ROOT / "params" / "paper.yaml").read_text()))
+#: Every notebook's parameters cell is params/paper.yaml, plus where its output goes.
+PAPER_PARAMS = {**yaml.safe_load((ROOT / "params" / "paper.yaml").read_text()), "output": ""}
+#: Longest code cell (lines) of a thin notebook, the parameters cell aside.
+MAX_CELL_LINES = 15
+#: What a machine path in an output looks like.
+MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|home|root|tmp|Users|mnt|opt|var)/\S*|[A-Z]:\\\\")
 
 
 def committed_notebooks() -> list[Path]:
@@ -61,13 +68,15 @@ def literal_assignment_problems(source: str, what: str) -> list[str]:
     return problems
 
 
-def assigned_names(source: str) -> set[str]:
-    names = set()
+def assigned_values(source: str) -> dict:
+    values = {}
     for node in ast.parse(source).body:
         targets = node.targets if isinstance(node, ast.Assign) else (
             [node.target] if isinstance(node, ast.AnnAssign) else [])
-        names |= {t.id for t in targets if isinstance(t, ast.Name)}
-    return names
+        for t in targets:
+            if isinstance(t, ast.Name):
+                values[t.id] = ast.literal_eval(node.value)
+    return values
 
 
 def notebook_problems(nb) -> list[str]:
@@ -95,10 +104,33 @@ def notebook_problems(nb) -> list[str]:
         found = literal_assignment_problems(c.source, "parameters cell")
         problems += found
         if not found:
-            missing = PAPER_PARAMS - assigned_names(c.source)
+            got = assigned_values(c.source)
+            missing = [k for k in PAPER_PARAMS if k not in got]
+            extra = [k for k in got if k not in PAPER_PARAMS]
+            differ = [k for k in PAPER_PARAMS if k in got and got[k] != PAPER_PARAMS[k]]
             if missing:
-                problems.append(f"parameters cell: does not set {', '.join(sorted(missing))} "
-                                "(the params/paper.yaml settings)")
+                problems.append(f"parameters cell: does not set {', '.join(missing)} "
+                                "(it must be the image of params/paper.yaml)")
+            if extra:
+                problems.append(f"parameters cell: sets {', '.join(extra)}, not in params/paper.yaml")
+            if differ:
+                problems.append(f"parameters cell: {', '.join(differ)} differ from params/paper.yaml")
+    for i, c in enumerate(nb.cells):
+        if c.cell_type == "code" and c not in tagged and \
+                "injected-parameters" not in c.get("metadata", {}).get("tags", []):
+            n = len(c.source.strip().splitlines())
+            if n > MAX_CELL_LINES:
+                problems.append(f"cell {i} has {n} lines of code (a thin notebook keeps <= {MAX_CELL_LINES})")
+        for out in c.get("outputs", []):
+            text = "".join(out.get("text", "")) + "".join(
+                "".join(v) for k, v in out.get("data", {}).items() if k.startswith("text/"))
+            m = MACHINE_PATH.search(text)
+            if m:
+                problems.append(f"cell {i} shows a machine path in its output ({m.group(0)[:40]})")
+    headings = [ln for c in nb.cells if c.cell_type == "markdown" for ln in c.source.splitlines()
+                if ln.startswith("#") and "convention" in ln.lower()]
+    if len(headings) > 1:
+        problems.append(f"{len(headings)} conventions sections (at most one, pointing to docs/readings.md)")
     for c in nb.cells:  # papermill's injected cell must stay literal as well
         if "injected-parameters" in c.get("metadata", {}).get("tags", []):
             problems += literal_assignment_problems(c.source, "injected-parameters cell")
@@ -106,37 +138,41 @@ def notebook_problems(nb) -> list[str]:
 
 
 # ---------------------------------------------------------------- the checker itself
-def _notebook(params_src="runs = 10\nepisodes = 2000\nhorizon = 100\nalpha = 0.05\n"
-                         "gamma = 0.95\nseed = 2013\nband = 'std'\n", tag="parameters",
-              executed=True):
+def _params_src(**changes) -> str:
+    values = {**PAPER_PARAMS, **changes}
+    return "\n".join(f"{k} = {v!r}" for k, v in values.items() if v is not None) + "\n"
+
+
+def _notebook(params_src=None, tag="parameters", executed=True, body_src="print(runs * 2)",
+              output="20\n", markdown=("# Sec. 6",)):
     nb = nbformat.v4.new_notebook()
-    p = nbformat.v4.new_code_cell(params_src, metadata={"tags": [tag]})
-    body = nbformat.v4.new_code_cell("print(runs * 2)")
+    p = nbformat.v4.new_code_cell(_params_src() if params_src is None else params_src,
+                                  metadata={"tags": [tag]})
+    body = nbformat.v4.new_code_cell(body_src)
     if executed:
         p.execution_count, body.execution_count = 1, 2
-        body.outputs = [nbformat.v4.new_output("stream", name="stdout", text="20\n")]
-    nb.cells = [nbformat.v4.new_markdown_cell("# Sec. 6"), p, body]
+        body.outputs = [nbformat.v4.new_output("stream", name="stdout", text=output)]
+    nb.cells = [nbformat.v4.new_markdown_cell(m) for m in markdown] + [p, body]
     return nb
 
 
-def test_checker_accepts_an_executed_notebook_with_literal_parameters():
+def test_checker_accepts_an_executed_thin_notebook():
     assert notebook_problems(_notebook()) == []
-    # comments, negative numbers, tuples, strings and annotations are literals too
-    src = "# the paper's settings\nruns = 10\nepisodes: int = 2000\nhorizon = 100\n" \
-          "alpha = 5e-2\ngamma = 0.95\nseed = 2013\ndelta = -0.1\ngoal = (18, 1)\nband = 'ci'\n"
-    assert notebook_problems(_notebook(src)) == []
 
 
 @pytest.mark.parametrize("nb, expect", [
     (_notebook(executed=False), "no code cell has outputs"),
     (_notebook(tag="setup"), "exactly one cell tagged 'parameters'"),
-    (_notebook("runs = 10\nepisodes = 2 * 1000\nhorizon = 100\nalpha = 0.05\n"
-               "gamma = 0.95\nseed = 2013\n"), "non-literal"),
-    (_notebook("import numpy as np\nruns = 10\n"), "not an assignment"),
-    (_notebook("runs = 10\nprint(runs)\n"), "not an assignment"),
-    (_notebook("runs = 10\nepisodes = 2000\n"), "does not set alpha, band, gamma, horizon, seed"),
-    (_notebook("runs = 10\nq.alpha = 1\n"), "other than a name"),
+    (_notebook(_params_src() + "episodes2 = 2 * 1000\n"), "non-literal"),
+    (_notebook("import numpy as np\n" + _params_src()), "not an assignment"),
+    (_notebook(_params_src(alpha=None)), "does not set alpha"),
+    (_notebook(_params_src(episodes=200)), "episodes differ from params/paper.yaml"),
+    (_notebook(_params_src() + "window2 = 3\n"), "sets window2, not in params/paper.yaml"),
+    (_notebook(_params_src() + "q.alpha = 1\n"), "other than a name"),
     (_notebook("runs = = 1\n"), "not valid Python"),
+    (_notebook(body_src="\n".join(f"x{i} = {i}" for i in range(16))), "16 lines of code"),
+    (_notebook(output="saved to /work/main/figures/fig.png\n"), "machine path"),
+    (_notebook(markdown=("## Conventions", "## More conventions")), "2 conventions sections"),
 ])
 def test_checker_rejects(nb, expect):
     assert any(expect in p for p in notebook_problems(nb)), notebook_problems(nb)
@@ -144,12 +180,12 @@ def test_checker_rejects(nb, expect):
 
 def test_checker_rejects_error_outputs_and_unexecuted_cells():
     nb = _notebook()
-    nb.cells[2].outputs.append(nbformat.v4.new_output(
+    nb.cells[-1].outputs.append(nbformat.v4.new_output(
         "error", ename="ValueError", evalue="x", traceback=[]))
     nb.cells.append(nbformat.v4.new_code_cell("1 + 1"))
     problems = notebook_problems(nb)
     assert any("error output (ValueError)" in p for p in problems)
-    assert any("cell 3 was never executed" in p for p in problems)
+    assert any("was never executed" in p for p in problems)
 
 
 # ---------------------------------------------------------------- the committed notebooks
