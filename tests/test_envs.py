@@ -328,6 +328,30 @@ def test_to_gain_follows_the_gain_reading():
     assert make(readings={"gain": "h"}).unwrapped.to_gain(0.0, GAMMA) == 0.0
 
 
+def test_tabular_q_learning_over_the_environment_learns_the_corridor():
+    """The README's loop on a six-cell corridor: after 300 episodes the greedy policy
+    goes East in every cell, and the last 100 episodes return more than 0.8 on
+    average (from 1 to 5 steps away, a return of gamma**4 = 0.81 or more is an
+    episode without detours)."""
+    d = Domain.from_text("-" * 8 + "\n-" + "r" * 6 + "-\n" + "-" * 8)
+    env = make(goal=(6, 1), domain=d, horizon=20)
+    Q = np.zeros((env.observation_space.n, env.action_space.n))
+    rng, alpha, gamma, explore = np.random.default_rng(0), 0.5, GAMMA, 0.1
+    returns = []
+    for episode in range(300):
+        s, _ = env.reset(seed=0 if episode == 0 else None)
+        done, G, t = False, 0.0, 0
+        while not done:
+            greedy = np.flatnonzero(Q[s] == Q[s].max())
+            a = int(rng.integers(4)) if rng.random() < explore else int(rng.choice(greedy))
+            s2, r, terminated, truncated, _ = env.step(a)
+            Q[s, a] += alpha * (r + gamma * (not terminated) * Q[s2].max() - Q[s, a])
+            s, done, G, t = s2, terminated or truncated, G + gamma ** t * r, t + 1
+        returns.append(G)
+    assert all(Q[d.state((x, 1))].argmax() == E for x in range(1, 6))
+    assert np.mean(returns[-100:]) > 0.8
+
+
 # ------------------------------------------------------------------ seeding
 def test_seeded_resets_are_reproducible_and_continue_one_stream():
     a, b = make().unwrapped, make().unwrapped
