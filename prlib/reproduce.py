@@ -65,6 +65,18 @@ def published_column() -> dict:
     return out
 
 
+def _relative_paths(path: Path, source: Path, target: Path) -> None:
+    """Papermill records the machine's absolute paths in the notebook; keep them relative."""
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    meta = nb.metadata.get("papermill", {})
+    for key, p in (("input_path", source), ("output_path", target)):
+        if key in meta:
+            meta[key] = os.path.relpath(p, ROOT) if p.is_relative_to(ROOT) else p.name
+    nbformat.write(nb, path)
+
+
 def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     """Execute the notebooks under ``cfg``; returns the merged claims."""
     import papermill as pm
@@ -95,6 +107,7 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
         try:
             pm.execute_notebook(str(nb), str(tmp), parameters=params, kernel_name="python3",
                                 cwd=str(ROOT), progress_bar=show_progress, log_output=False)
+            _relative_paths(tmp, nb, target)
             os.replace(tmp, target)  # the executed notebook replaces the old one whole
         finally:
             tmp.unlink(missing_ok=True)

@@ -11,7 +11,7 @@ import pytest
 from prlib import domain
 from prlib.domain import OFFICE, Domain, Task, as_task, parse_map, task, task_distribution
 
-#: The grid of ../shared/paper/office_map.txt, row 0 on top.
+#: The grid of the office (Fig. 1; prlib/office.txt documents it), row 0 on top.
 OFFICE_ROWS = """\
 ------------------------
 -rrrrr-rrrrr-rrrr-rrrrr-

@@ -1,0 +1,70 @@
+"""The repository stands alone: no tracked file names a path outside it, it
+carries a licence and a citation, and its docs cover every claim and reading."""
+import re
+import subprocess
+from dataclasses import fields
+from pathlib import Path
+
+import pytest
+import yaml
+
+from prlib.claims import CLAIMS
+from prlib.claims.docs import render
+from prlib.config import Readings
+from prlib.paths import ROOT
+
+ABSOLUTE = re.compile(r"(?<![\w.:/])/(?:work|home|root|Users|mnt)/[\w./-]+")
+RELATIVE = re.compile(r"(?<![\w./])((?:\.\./)+[\w.-][\w./-]*)")
+
+
+def tracked() -> list[Path]:
+    try:
+        out = subprocess.run(["git", "-C", str(ROOT), "ls-files", "-z"], capture_output=True,
+                             check=True, text=True).stdout
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("not a git checkout")
+    return [ROOT / p for p in out.split("\0") if p]
+
+
+def test_no_tracked_file_names_a_path_outside_the_repository():
+    bad = []
+    for f in tracked():
+        if f.suffix in (".png", ".npz") or not f.is_file():
+            continue
+        text = f.read_text(errors="ignore")
+        for m in ABSOLUTE.finditer(text):
+            bad.append(f"{f.relative_to(ROOT)}: {m.group(0)}")
+        for m in RELATIVE.finditer(text):
+            target = (f.parent / m.group(1)).resolve()
+            if not target.is_relative_to(ROOT.resolve()):
+                bad.append(f"{f.relative_to(ROOT)}: {m.group(1)}")
+    assert not bad, "paths outside the repository:\n  " + "\n  ".join(bad[:20])
+
+
+def test_the_checker_sees_outside_paths(tmp_path):
+    assert ABSOLUTE.search("see /" + "work/shared/paper/NOTES.md")
+    outside = "../" + "shared/paper/CLAIMS.md"
+    assert RELATIVE.search(f"in {outside}").group(1) == outside
+    assert not ABSOLUTE.search("https://example.org/home/x") and not RELATIVE.search("a/../b")
+
+
+def test_licence_and_citation():
+    assert "Permission is hereby granted" in (ROOT / "LICENSE").read_text()  # MIT, OSI-approved
+    cff = yaml.safe_load((ROOT / "CITATION.cff").read_text())
+    assert cff["cff-version"] and cff["title"].startswith("prlib") and cff["type"] == "software"
+    paper = [r for r in cff["references"] if "probabilistic policy reuse" in r["title"].lower()]
+    assert paper and {a["family-names"] for a in paper[0]["authors"]} == {"Fernández", "Veloso"}
+
+
+def test_docs_claims_md_is_current_and_covers_every_claim():
+    text = (ROOT / "docs" / "claims.md").read_text()
+    assert text == render(), "docs/claims.md is stale: run python -m prlib.claims.docs"
+    for cid in CLAIMS:
+        assert f"### {cid} ·" in text, cid
+    assert "premises not met" in text
+
+
+def test_docs_readings_md_covers_every_reading():
+    text = (ROOT / "docs" / "readings.md").read_text()
+    for f in fields(Readings):
+        assert f"`{f.name}`" in text, f.name
