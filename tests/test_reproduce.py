@@ -71,3 +71,58 @@ def test_killed_reproduce_resumes(tmp_path):
     assert figs == sorted(f.name for f in (run / "figures").glob("*.png"))
     for f in figs:
         assert (run / "figures" / f).read_bytes() == (ref / "figures" / f).read_bytes(), f
+
+
+def _figures_state():
+    from prlib.paths import FIGURES
+
+    return {p: p.read_bytes() for p in sorted(FIGURES.rglob("*")) if p.is_file()}
+
+
+def _git_status():
+    return subprocess.run(["git", "-C", str(ROOT), "status", "--porcelain", "--", "figures", "notebooks"],
+                          capture_output=True, text=True).stdout
+
+
+def test_other_parameters_never_write_the_committed_figures(tmp_path):
+    """papermill with other parameters (as a user would run it) writes under build/,
+    chosen by the notebook from its own parameters: figures/ and notebooks/ stay as they were."""
+    import shutil
+
+    from prlib import config
+    from prlib.paths import BUILD, run_name
+
+    cfg = config.from_flat({"runs": 3, "episodes": 200})
+    out_dir = BUILD / run_name(cfg)
+    before, status = _figures_state(), _git_status()
+    env = {k: v for k, v in os.environ.items() if k != "PRLIB_OUTPUT"}
+    env.update(PRLIB_CACHE=str(tmp_path / "cache"), PRLIB_PROGRESS="0")
+    try:
+        subprocess.run([sys.executable, "-m", "papermill", str(ROOT / "notebooks" / "01_domain_and_baselines.ipynb"),
+                        str(tmp_path / "out.ipynb"), "-p", "runs", "3", "-p", "episodes", "200"],
+                       env=env, cwd=ROOT, check=True, capture_output=True, timeout=300)
+        assert _figures_state() == before and _git_status() == status
+        assert (out_dir / "figures" / "fig02_exploration_baselines.png").exists()
+        assert (out_dir / "figures" / "claims" / "01.json").exists()
+    finally:
+        shutil.rmtree(out_dir, ignore_errors=True)
+
+
+def test_output_rule():
+    from prlib import config
+    from prlib.paths import BUILD, FIGURES, output_for, run_name
+
+    assert run_name(config.load(ROOT / "params" / "smoke.yaml")) == "smoke"
+    assert run_name(config.PAPER.with_readings(wall="endpoint")) == "readings/wall=endpoint"
+    assert run_name(config.from_flat({"runs": 3})).startswith("custom-")
+    with pytest.raises(config.ConfigError, match="only the paper's configuration"):
+        output_for(config.from_flat({"runs": 3}), FIGURES)
+    env = os.environ.pop("PRLIB_OUTPUT", None)
+    try:
+        assert output_for(config.PAPER) == FIGURES
+        assert output_for(config.from_flat({"runs": 3})).is_relative_to(BUILD)
+    finally:
+        if env is not None:
+            os.environ["PRLIB_OUTPUT"] = env
+        from prlib import paths
+        paths._OUTPUT.clear()
