@@ -1,25 +1,30 @@
-"""PLPR (Table 3, Eq. 6) and the Policy Library: the update rule, which W
-counts in W_max, the greedy reading of W_Omega, files, domains, determinism."""
+"""PLPR (Table 3, Eq. 6) and the Policy Library: the update rule, which W counts in
+W_max, the greedy reading of W_Omega, files, domains, and the Sec. 6.3 experiment
+(its update rule, its streams, determinism on one and two threads)."""
 import numba
 import numpy as np
 import pytest
 
+from prlib import streams
+from prlib.config import Config, PLPRParams, QParams, Readings, ReuseParams, TheoryParams
 from prlib.domain import OFFICE, Domain, Task, task, task_distribution
-from prlib.exploration import QParams, as_strategy, learn, threads
-from prlib.library import (PLPRParams, PolicyLibrary, library_of, library_rooms, plpr,
-                           plpr_step, plpr_update, room_counts, run_plpr, run_scratch,
-                           task_orders)
-from prlib.results import run_seeds
-from prlib.reuse import evaluate_policies, prq
+from prlib.exploration import learn, strategy, threads
+from prlib.experiments import sec63_plpr as exp
+from prlib.library import PolicyLibrary, plpr, plpr_step, plpr_update, room_counts
+from prlib.reuse import evaluate, prq
 
 S = OFFICE.n_states
-SMALL = PLPRParams(episodes=60)
+Q60 = QParams(episodes=60)
 
 
-def trained_policy(goal, episodes=3000, seed=11):
+def seeds(name, n):
+    return streams.seeds(7, f"test_library/{name}", n)
+
+
+def trained_policy(goal, episodes=3000):
     """A good policy for ``goal``: epsilon-greedy Q-learning, one long run."""
     t = Task(goal)
-    r = learn(np.array([t.state]), run_seeds(seed, 1), as_strategy("egreedy"),
+    r = learn(np.array([t.state]), seeds(f"good-{goal}", 1), strategy("egreedy"),
               QParams(episodes=episodes))
     return r.policies()[0]
 
@@ -31,7 +36,7 @@ def good():
 
 
 # ------------------------------------------------------------ Eq. 6 by hand
-def test_delta0_never_adds_when_W_max_positive():
+def test_delta0_never_adds():
     W_omega = np.array([0.0, 0.01, 0.3, 1.0])
     for W_max in (1e-9, 0.05, 0.5, 2.0):
         assert not plpr_update(W_max, W_omega, 0.0).any()
@@ -57,92 +62,116 @@ def test_delta_outside_unit_interval_is_refused(delta):
     with pytest.raises(ValueError, match="delta"):
         plpr_update(0.1, 0.2, delta)
     with pytest.raises(ValueError, match="delta"):
-        plpr(PolicyLibrary(), "omega", delta, params=SMALL)
+        plpr(PolicyLibrary(), "omega", delta, q=Q60)
     with pytest.raises(ValueError, match="delta"):
-        run_plpr(["omega"], deltas=(0.5, delta), executions=1, params=SMALL, progress=False)
-    with pytest.raises(ValueError, match="delta"):
-        plpr_step([PolicyLibrary()], [(18, 1)], [delta], [1], SMALL)
+        plpr_step([PolicyLibrary()], [(18, 1)], [delta], [1], Q60)
+    with pytest.raises(ValueError, match=r"deltas\[1\]"):
+        PLPRParams(deltas=(0.5, delta))
 
 
-def test_params_are_validated():
+def test_the_readings_plpr_reads_are_validated():
     with pytest.raises(ValueError, match="w_omega"):
-        PLPRParams(w_omega="best")
-    with pytest.raises(ValueError, match="eval_episodes"):
-        PLPRParams(eval_episodes=0)
+        Readings(w_omega="best")
+    with pytest.raises(ValueError, match="w_eval_episodes"):
+        Readings(w_eval_episodes=0)
+    with pytest.raises(ValueError, match="first_task"):
+        Readings(first_task="pi-reuse")
     with pytest.raises(ValueError, match="nu"):
-        PLPRParams(nu=1.5)
+        ReuseParams(nu=1.5)
 
 
 # ------------------------------------------------------------ W_max, W_Omega through PRQ
-def test_empty_library_learns_from_scratch_and_stores():
+@pytest.mark.parametrize("first", ["egreedy", "random"])
+def test_empty_library_learns_from_scratch_with_first_task_and_stores(first):
+    """An empty library: Q-learning from Q = 0 with the ``first_task`` strategy (the same
+    run as exploration.learn with that strategy and seed), always stored."""
     lib = PolicyLibrary()
-    out = plpr(lib, "omega", 0.0, seed=3, params=SMALL)
-    assert out["added"] and len(lib) == 1 and np.isnan(out["W_max"])
+    readings = Readings(first_task=first)
+    s = seeds("first", 1)
+    out = plpr_step([lib], [task("omega").goal], [0.0], s, Q60, readings=readings)
+    ref = learn(np.array([task("omega").state]), s, strategy(first), Q60, readings)
+    assert out["added"][0] and len(lib) == 1 and np.isnan(out["W_max"][0])
+    assert out["gain"][0] == ref.W[0] and out["W_running"][0] == ref.W[0]
+    assert np.array_equal(out["policy"][0], ref.policies()[0])
     assert tuple(lib.goals[0]) == task("omega").goal
-    assert np.array_equal(lib.policies[0], out["policy"])
+    assert np.array_equal(lib.policies[0], out["policy"][0])
 
 
 def test_W_max_is_over_library_policies_only(good):
-    """W_max is the max of the library policies' W in PRQ (recomputed here
-    from a separate PRQ call with the same seeds and libraries), never Pi_Omega's
-    own W: in the sequences where W_Omega exceeds every library W, delta = 1
-    must add, which it could not if W_Omega counted in W_max."""
+    """W_max is the max of the library policies' W in PRQ (recomputed here from a
+    separate PRQ call with the same seeds and libraries), never Pi_Omega's own W:
+    in the sequences where W_Omega exceeds every library W, delta = 1 must add,
+    which it could not if W_Omega counted in W_max."""
     north = np.zeros(S, np.int8)  # always North: no use for a goal in a bottom room
     west = np.full(S, 3, np.int8)
-    libs_spec = [[north], [north, west], [north, west, good[(18, 1)]], [good[(20, 18)]],
-                 [north, good[(20, 18)], west]]
+    own = good[(20, 18)]
+    libs_spec = [[north], [north, west], [north, west, good[(18, 1)]], [west], [own],
+                 [north, own, west], [own, north], [own]]
     goal = (20, 18)
     n = len(libs_spec)
-    p = PLPRParams(episodes=400)
-    seeds = run_seeds(5, n)
-    libraries = [PolicyLibrary(OFFICE, np.stack(s), [(1, 1)] * len(s)) for s in libs_spec]
-    out = plpr_step(libraries, [goal] * n, [1.0] * n, seeds, p)
+    q = QParams(episodes=400)
+    s = seeds("W_max", n)
+    libraries = [PolicyLibrary(OFFICE, np.stack(p), [(1, 1)] * len(p)) for p in libs_spec]
+    out = plpr_step(libraries, [goal] * n, [1.0] * n, s, q)
     # the same PRQ runs, called directly
-    m = max(len(s) for s in libs_spec)
+    m = max(len(p) for p in libs_spec)
     arr = np.zeros((n, m, S), np.int8)
-    for i, s in enumerate(libs_spec):
-        arr[i, :len(s)] = np.stack(s)
-    sizes = np.array([len(s) for s in libs_spec])
-    r = prq(np.full(n, Task(goal).state), seeds, arr, sizes, p.q, tau0=p.tau0, dtau=p.dtau,
-            psi=p.psi, nu=p.nu)
+    for i, p in enumerate(libs_spec):
+        arr[i, :len(p)] = np.stack(p)
+    sizes = np.array([len(p) for p in libs_spec])
+    r = prq(np.full(n, Task(goal).state), s, arr, sizes, q)
     W = r.extra["W_final"]
     expect_max = np.array([W[i, 1:1 + sizes[i]].max() for i in range(n)])
     assert np.array_equal(out["W_max"], expect_max)
     assert np.array_equal(out["W_omega"], W[:, 0])
     assert np.array_equal(out["W_running"], W[:, 0])
-    assert np.isnan(out["W_greedy"]).all()  # default reading: no evaluation
+    assert np.isnan(out["W_greedy"]).all()  # the running reading: no evaluation
     above = W[:, 0] > expect_max
-    # the construction has both cases: libraries of useless policies (new W larger)
-    # and one holding the task's own good policy (its W larger)
-    assert above[:3].all() and not above[3]
+    # the construction has both cases: libraries of useless policies (the new W larger)
+    # and libraries holding a good policy of the task itself (its W larger)
+    assert above.any() and not above.all()
     assert out["added"].tolist() == above.tolist()
-    assert [len(lib) for lib in libraries] == [len(s) + a for s, a in zip(libs_spec, above)]
-    assert np.array_equal(libraries[0].policies[-1], out["policy"][0])
-    assert tuple(libraries[0].goals[-1]) == goal
+    assert [len(lib) for lib in libraries] == [len(p) + a for p, a in zip(libs_spec, above)]
+    for lib, spec, a, p in zip(libraries, libs_spec, above, out["policy"]):
+        assert np.array_equal(lib.policies[:len(spec)], np.stack(spec))  # the old ones kept
+        if a:
+            assert np.array_equal(lib.policies[-1], p) and tuple(lib.goals[-1]) == goal
 
 
 def test_greedy_reading_evaluates_the_learned_policy(good):
-    """w_omega="greedy": W_Omega is the gain of the stored policy followed
-    without learning; checked against reuse.evaluate_policies with other
-    seeds (normal tolerance, 5 standard errors)."""
-    p = PLPRParams(episodes=400, w_omega="greedy", eval_episodes=2000)
+    """w_omega="greedy": W_Omega is the gain of the stored policy followed without
+    learning; checked against reuse.evaluate with other seeds (5 standard errors)."""
+    readings = Readings(w_omega="greedy", w_eval_episodes=2000)
     lib = PolicyLibrary(OFFICE, np.stack([good[(3, 18)]]), [(3, 18)])
     goal = (20, 18)
-    out = plpr_step([lib], [goal], [0.5], run_seeds(9, 1), p)
+    out = plpr_step([lib], [goal], [0.5], seeds("greedy", 1), QParams(episodes=400),
+                    readings=readings, eval_seeds=seeds("greedy/evaluation", 1))
     assert out["W_omega"][0] == out["W_greedy"][0]
     assert out["W_running"][0] != out["W_greedy"][0]
-    ev = evaluate_policies(out["policy"], Task(goal), runs=2, episodes=2000, seed=77)
+    ev = evaluate(np.repeat(out["policy"], 2, axis=0), Task(goal).state, seeds("greedy/check", 2), 2000)
     g = out["W_greedy"][0]
-    se = np.sqrt(ev["se"][0] ** 2 + ev["gains"][0].std() ** 2 / p.eval_episodes)
-    assert abs(g - ev["mean"][0]) < 5 * se
+    se = ev.std(ddof=1) * np.sqrt(1 / ev.size + 1 / readings.w_eval_episodes)
+    assert abs(g - ev.mean()) < 5 * se
     assert out["added"][0] == (out["W_max"][0] < 0.5 * g)
+
+
+def test_greedy_reading_needs_evaluation_seeds():
+    with pytest.raises(ValueError, match="^eval_seeds"):
+        plpr_step([PolicyLibrary()], [(18, 1)], [0.5], [1], Q60, readings=Readings(w_omega="greedy"))
 
 
 def test_library_from_another_domain_is_refused_by_plpr_step():
     small = Domain.from_text("-----\n-rrr-\n-----")
     lib = PolicyLibrary(small, np.zeros((1, small.n_states), np.int8), [(1, 1)])
     with pytest.raises(ValueError, match="libraries\\[0\\].*domain"):
-        plpr_step([lib], [(18, 1)], [0.5], [1], SMALL)
+        plpr_step([lib], [(18, 1)], [0.5], [1], Q60)
+
+
+def test_plpr_step_bad_input():
+    with pytest.raises(ValueError, match="^goal: cell \\(25, 1\\) is off the map"):
+        plpr_step([PolicyLibrary(OFFICE)], [(25, 1)], [0.5], [1], Q60)
+    with pytest.raises(ValueError, match="^libraries"):
+        plpr_step([], [], [], [], Q60)
 
 
 # ------------------------------------------------------------ the library object
@@ -172,13 +201,15 @@ def test_library_of_another_domain_is_refused(tmp_path):
     other = Domain.from_text("-----\n-rrr-\n-r-r-\n-----")
     with pytest.raises(ValueError, match="walls differ"):
         PolicyLibrary.load(path, other)
-    # policies of another number of states
+    # policies of another number of states, or actions out of range
     with pytest.raises(ValueError, match="policies"):
         PolicyLibrary(OFFICE, np.zeros((1, small.n_states), np.int8), [(1, 1)])
     with pytest.raises(ValueError, match="policies"):
         PolicyLibrary(OFFICE, np.zeros((2, S // 2), np.int8), [(1, 1)])  # 2*252 = 504 states
     with pytest.raises(ValueError, match="policies"):
         PolicyLibrary(OFFICE, np.full((1, S), 4, np.int8), [(1, 1)])
+    with pytest.raises(ValueError, match="goals: 2 goals for 1 policies"):
+        PolicyLibrary(OFFICE, np.zeros((1, S), np.int8), [(1, 1), (2, 2)])
 
 
 def test_room_counts():
@@ -190,119 +221,6 @@ def test_room_counts():
         if OFFICE.room_of(c) >= 0:
             expect[OFFICE.room_of(c)] += 1
     assert counts.tolist() == expect.tolist() and counts.sum() == 4 and counts.max() == 2
-
-
-# ------------------------------------------------------------ the Sec. 6.3 runner
-TASKS = task_distribution(50, seed=2013)[:5]
-
-
-def small_run(deltas=(0.0, 0.25, 1.0), n_threads=None, params=SMALL):
-    return run_plpr(TASKS, deltas=deltas, executions=2, seed=4, params=params,
-                    n_threads=n_threads, progress=False)
-
-
-def test_runner_shapes_and_update_rule():
-    r = small_run()
-    assert r["gain"].shape == (3, 2, 5) and r["policy"].shape == (3, 2, 5, S)
-    assert r["order"].shape == (2, 5)
-    assert all(sorted(o) == list(range(5)) for o in r["order"])
-    assert (r["lib_size"][0] == 1).all()  # delta = 0: only the first policy
-    assert r["added"][:, :, 0].all()  # the first task is always stored
-    assert np.array_equal(r["lib_size"], np.cumsum(r["added"], axis=-1))
-    later = r["added"][:, :, 1:]
-    rule = r["W_max"][:, :, 1:] < r["deltas"][:, None, None] * r["W_omega"][:, :, 1:]
-    assert np.array_equal(later, rule)
-    lib = library_of(r, 2, 1, TASKS)
-    assert len(lib) == r["lib_size"][2, 1, -1]
-    keep = np.nonzero(r["added"][2, 1])[0]
-    assert [tuple(g) for g in lib.goals] == [TASKS[r["order"][1, t]].goal for t in keep]
-    assert library_rooms(r, 2, TASKS).sum(axis=1).tolist() == r["lib_size"][2, :, -1].tolist()
-
-
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
-@pytest.mark.parametrize("w_omega", ["running", "greedy"])
-def test_deterministic_on_one_and_two_threads(w_omega):
-    p = PLPRParams(episodes=60, w_omega=w_omega, eval_episodes=50)
-    a = small_run(n_threads=1, params=p)
-    with threads(2):
-        b = small_run(n_threads=2, params=p)
-    for k in a:
-        assert np.array_equal(a[k], b[k], equal_nan=True), k
-
-
-def test_a_deltas_results_do_not_depend_on_the_other_deltas():
-    alone = small_run(deltas=(0.25,))
-    together = small_run(deltas=(1.0, 0.25, 0.0))
-    for k in ("gain", "W_max", "W_omega", "added", "lib_size", "policy"):
-        assert np.array_equal(alone[k][0], together[k][1], equal_nan=True), k
-
-
-def test_scratch_runner_uses_the_same_orders():
-    s = run_scratch(TASKS, strategies=("random", "egreedy"), executions=2, seed=4, params=SMALL)
-    assert s["gain"].shape == (2, 2, 5)
-    assert np.array_equal(s["order"], task_orders(5, 2, 4))
-    assert np.array_equal(s["order"], small_run(deltas=(0.5,))["order"])
-    assert s["strategies"].tolist() == ["random", "egreedy"]
-
-
-# ------------------------------------------------------------ the C10-C13 rules
-def synthetic(sizes, end_gain, start_gain=0.15, executions=4, n_tasks=20, spread=0.01):
-    """A run_plpr-like result: final sizes and start/end gains per delta, as asked."""
-    deltas = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
-    rng = np.random.default_rng(0)
-    lib = np.zeros((5, executions, n_tasks), np.int64)
-    gain = np.zeros((5, executions, n_tasks))
-    for d in range(5):
-        lib[d] = np.linspace(1, sizes[d], n_tasks).round()
-        gain[d, :, :10] = start_gain
-        gain[d, :, 10:] = end_gain[d]
-        gain[d] += rng.normal(0, spread, gain[d].shape)
-    return {"deltas": deltas, "lib_size": lib, "gain": gain}
-
-
-def scratch_like(levels, executions=4, n_tasks=20):
-    rng = np.random.default_rng(1)
-    g = np.array([np.full((executions, n_tasks), v) + rng.normal(0, 0.005, (executions, n_tasks))
-                  for v in levels.values()])
-    return {"gain": g, "strategies": np.array(list(levels))}
-
-
-def rooms_like(one, executions=4, n_rooms=15):
-    c = np.zeros((executions, n_rooms), int)
-    c[:, :one] = 1
-    return c
-
-
-def test_plpr_claim_rules_on_synthetic_results():
-    from prlib.claims import check_plpr
-
-    paper = synthetic([1, 14, 25, 40, 48], [0.16, 0.25, 0.25, 0.25, 0.25])
-    small = synthetic([1, 9, 15, 30, 40], [0.16, 0.25, 0.25, 0.25, 0.25])
-    scratch = scratch_like({"random": 0.11, "1-greedy": 0.12, "egreedy": 0.12, "boltzmann": 0.12})
-    rooms = {"default": rooms_like(12), "greedy": rooms_like(6)}
-    v = {r["id"]: r["verdict"] for r in check_plpr({"default": paper, "greedy": small}, scratch, rooms)}
-    assert v == {"C10": "reproduced", "C11": "reproduced", "C12": "reproduced", "C13": "reproduced"}
-    # the default fails C10/C11, the alternative passes: "under another reading"
-    v = {r["id"]: r["verdict"] for r in check_plpr({"default": small, "greedy": paper}, scratch,
-                                                   {"default": rooms_like(6), "greedy": rooms_like(12)})}
-    assert v["C10"] == v["C11"] == "reproduced under another reading"
-    # neither passes
-    v = {r["id"]: r["verdict"] for r in check_plpr({"default": small, "greedy": small}, scratch,
-                                                   {"default": rooms_like(7), "greedy": rooms_like(7)})}
-    assert v["C10"] == v["C11"] == "not reproduced"
-    # C12: one delta >= 0.25 at 0.19 fails "more than 0.2"; a significant gap among them fails too
-    low = synthetic([1, 14, 25, 40, 48], [0.16, 0.25, 0.25, 0.25, 0.19])
-    gap = synthetic([1, 14, 25, 40, 48], [0.16, 0.22, 0.25, 0.25, 0.30])
-    for bad in (low, gap):
-        rec = check_plpr({"default": bad}, scratch, {"default": rooms_like(12)})
-        assert rec[2]["id"] == "C12" and rec[2]["verdict"] == "not reproduced"
-    # C13: a random baseline at 0.02 fails "all strategies"; without it the claim holds
-    scratch2 = scratch_like({"random": 0.02, "1-greedy": 0.12, "egreedy": 0.12, "boltzmann": 0.12})
-    rec = check_plpr({"default": paper}, scratch2, {"default": rooms_like(12)})[3]
-    assert rec["verdict"] == "reproduced under another reading" and "without random" in rec["evidence"]
-    # ... and a from-scratch strategy as good as delta = 0 fails it
-    scratch3 = scratch_like({"random": 0.12, "1-greedy": 0.12, "egreedy": 0.16, "boltzmann": 0.12})
-    assert check_plpr({"default": paper}, scratch3, {"default": rooms_like(12)})[3]["verdict"] == "not reproduced"
 
 
 @pytest.mark.parametrize("goal, match", [((0, 0), "wall"), ((99, 99), "off the map"),
@@ -324,19 +242,99 @@ def test_library_refuses_float_policies_and_foreign_files(tmp_path):
         PolicyLibrary.load(f)
 
 
-def test_plpr_step_and_run_scratch_bad_input():
-    p = PLPRParams(episodes=5)
-    with pytest.raises(ValueError, match="^goal: cell \\(25, 1\\) is off the map"):
-        plpr_step([PolicyLibrary(OFFICE)], [(25, 1)], [0.5], run_seeds(1, 1), p)
-    with pytest.raises(ValueError, match="^libraries"):
-        plpr_step([], [], [], [], p)
-    with pytest.raises(ValueError, match="^tasks"):
-        run_scratch([], params=p)
-
-
 def test_learn_refuses_non_integer_library_actions():
     """A float policy used to be cast to int8 before the check (1.7 became 1)."""
     with pytest.raises(ValueError, match="^library: actions must be integers"):
-        learn(np.array([task("omega").state]), run_seeds(1, 1), as_strategy("random"),
+        learn(np.array([task("omega").state]), seeds("float", 1), strategy("random"),
               QParams(episodes=2), library=np.full((1, S), 1.7), past_index=np.array([0]),
               psi=1.0)
+
+
+# ------------------------------------------------------------ the Sec. 6.3 experiment
+def tiny(deltas=(0.0, 0.25, 1.0), **readings) -> Config:
+    """Sec. 6.3 at a tiny scale: 2 executions of 5 tasks, 60 episodes each."""
+    cfg = Config(runs=2, q=Q60, plpr=PLPRParams(n_tasks=5, deltas=deltas),
+                 theory=TheoryParams(theory_deltas=deltas[-1:]))
+    return cfg.with_readings(**readings) if readings else cfg
+
+
+def test_experiment_shapes_and_update_rule():
+    cfg = tiny()
+    r = exp.plpr(cfg)
+    assert r.gain.shape == (3, 2, 5) and r.policy.shape == (3, 2, 5, S)
+    assert r.order.shape == (2, 5) and all(sorted(o) == list(range(5)) for o in r.order)
+    assert [tuple(g) for g in r.goals] == [t.goal for t in exp.tasks(cfg)]
+    assert (r.lib_size[0] == 1).all()  # delta = 0: only the first policy
+    assert r.added[:, :, 0].all()  # the first task is always stored
+    assert np.isnan(r.W_max[:, :, 0]).all() and not np.isnan(r.W_max[:, :, 1:]).any()
+    assert np.array_equal(r.lib_size, np.cumsum(r.added, axis=-1))
+    rule = r.W_max[:, :, 1:] < r.deltas[:, None, None] * r.W_omega[:, :, 1:]
+    assert np.array_equal(r.added[:, :, 1:], rule)
+    assert np.array_equal(r.W_omega, r.W_running) and np.isnan(r.W_greedy).all()
+    # the accessors
+    assert r.final_size(1.0).tolist() == r.lib_size[2, :, -1].tolist()
+    assert np.array_equal(r.gains(0.25), r.gain[1])
+    lib = r.library(2, 1)
+    keep = np.nonzero(r.added[2, 1])[0]
+    assert len(lib) == r.lib_size[2, 1, -1]
+    assert [tuple(g) for g in lib.goals] == [tuple(r.goals[r.order[1, t]]) for t in keep]
+    assert np.array_equal(lib.policies, r.policy[2, 1, keep])
+    assert r.rooms(2).sum(axis=1).tolist() == r.lib_size[2, :, -1].tolist()
+    libs, sizes = r.final_libraries()
+    assert np.array_equal(sizes, r.lib_size[:, :, -1])
+    assert np.array_equal(libs[2, 1, :len(keep)], r.policy[2, 1, keep])
+    sub = r.select([1.0, 0.0])
+    assert sub.deltas.tolist() == [1.0, 0.0] and np.array_equal(sub.gain[0], r.gain[2])
+    with pytest.raises(ValueError, match="^delta: 0.5 is not one of"):
+        r.index(0.5)
+
+
+def test_greedy_reading_in_the_experiment_uses_the_evaluation():
+    r = exp.plpr(tiny(w_omega="greedy", w_eval_episodes=50))
+    assert np.array_equal(r.W_omega, r.W_greedy) and not np.isnan(r.W_greedy).any()
+    rule = r.W_max[:, :, 1:] < r.deltas[:, None, None] * r.W_greedy[:, :, 1:]
+    assert np.array_equal(r.added[:, :, 1:], rule)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="numba has one thread")
+@pytest.mark.parametrize("w_omega", ["running", "greedy"])
+def test_experiment_is_the_same_on_one_and_two_threads(w_omega):
+    cfg = tiny(w_omega=w_omega, w_eval_episodes=50)
+    with threads(1):
+        a = exp.plpr(cfg, refresh=True)
+    with threads(2):
+        b = exp.plpr(cfg, refresh=True)
+    for k, v in a.arrays().items():
+        assert np.array_equal(v, b.arrays()[k], equal_nan=True), k
+
+
+def test_a_deltas_results_do_not_depend_on_the_other_deltas():
+    alone = exp.plpr(tiny(deltas=(0.25,)))
+    together = exp.plpr(tiny(deltas=(1.0, 0.25, 0.0)))
+    for k in ("gain", "W_max", "W_omega", "added", "lib_size", "policy"):
+        assert np.array_equal(getattr(alone, k)[0], getattr(together, k)[1], equal_nan=True), k
+
+
+def test_scratch_uses_the_same_orders_and_tasks():
+    cfg = Config(runs=2, q=Q60, plpr=PLPRParams(n_tasks=5, strategies=("random", "egreedy")))
+    s = exp.scratch(cfg)
+    r = exp.plpr(tiny(deltas=(0.5,)))
+    assert s.gain.shape == (2, 2, 5) and s.strategies.tolist() == ["random", "egreedy"]
+    assert np.array_equal(s.order, r.order)
+    # a strategy's stream is named after it: its results do not depend on the others run
+    alone = exp.scratch(Config(runs=2, q=Q60, plpr=PLPRParams(n_tasks=5, strategies=("egreedy",))))
+    assert np.array_equal(alone.of("egreedy"), s.of("egreedy"))
+    with pytest.raises(ValueError, match="^strategy: 'boltzmann' is not one of"):
+        s.of("boltzmann")
+
+
+def test_plpr_readings_runs_the_two_alternatives():
+    cfg = tiny(deltas=(0.0, 1.0))
+    runs = exp.plpr_readings(cfg)
+    assert list(runs) == ["default", "w_omega=greedy", "nu_sec63=0.05"]
+    assert np.array_equal(runs["default"].gain, exp.plpr(cfg).gain)
+    assert np.array_equal(runs["nu_sec63=0.05"].gain, exp.plpr(cfg.with_readings(nu_sec63=0.05)).gain)
+    assert not np.isnan(runs["w_omega=greedy"].W_greedy).any()
+    # from another reading, the flips go back to the default one
+    other = exp.plpr_readings(cfg.with_readings(nu_sec63=0.05))
+    assert list(other) == ["nu_sec63=0.05", "nu_sec63=0.05+w_omega=greedy", "default"]
