@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 import bench_engine as be  # benchmarks/ is sys.path[0] when run as a script
+import bench_env
 from prlib.domain import OFFICE, Domain, task
 from prlib import kernels as K
 from prlib.config import PRQParams, QParams, ReuseParams
@@ -233,6 +234,8 @@ def measure(w: Workload, repeat: int, python_episodes: int = 300) -> dict:
     exe, how = compile_reference()
     rows = {(name, t): (lambda fn=fn, t=t: fn(w, t)) for name, fn in kernels.items() for t in (1, two)}
     rows["python"] = lambda: be.python_loop(episodes=python_episodes)
+    rows["env"] = lambda: bench_env.env_row()  # gymnasium.make("prlib/Office-v0"), random actions
+    rows["env_q"] = lambda: bench_env.python_q_learning_row()  # the README's Q-learning over it
     if exe:
         rows["c"] = lambda: c_egreedy(exe, w)
     out = {"workload": asdict(w), "repeat": repeat, "threads": [1, two], "engine": {},
@@ -241,6 +244,7 @@ def measure(w: Workload, repeat: int, python_episodes: int = 300) -> dict:
     for name in kernels:
         out["engine"][name] = {t: best[(name, t)] for t in (1, two)}
     out["python"], out["c"] = best["python"], best.get("c")
+    out["env"], out["env_q"] = best["env"], best["env_q"]
     if exe:
         out["c_valid"], out["c_validation"] = validate_c(exe, w)
     out["python_same"] = be.python_matches_engine()
@@ -262,6 +266,8 @@ def report(m: dict) -> None:
             print(f"{'engine ' + name + f', {t} thread' + ('s' if t > 1 else ''):<34}{rates[t] / 1e6:>12.2f}")
     print(f"{'plain Python loop (egreedy)':<34}{m['python'] / 1e6:>12.3f}"
           f"   (1 run x {m['python_episodes']} episodes)")
+    print(f"{'env.step, gymnasium (random)':<34}{m['env'] / 1e6:>12.3f}")
+    print(f"{'Python Q-learning over the env':<34}{m['env_q'] / 1e6:>12.3f}")
     if m["c"]:
         print(f"{'C loop gcc -O2 (egreedy), 1 core':<34}{m['c'] / 1e6:>12.2f}")
     else:
@@ -272,6 +278,7 @@ def report(m: dict) -> None:
           f"identical in {same}/{n} episodes")
     print("\nRatios (epsilon-greedy):")
     print(f"  engine / plain Python, 1 thread : {e1 / m['python']:8.1f} x")
+    print(f"  engine / env.step, 1 thread     : {e1 / m['env']:8.1f} x  (the engine also learns)")
     if m["c"]:
         per_core = e1 / m["c"]
         print(f"  engine / C per core, 1 thread   : {per_core:8.2f}  "
