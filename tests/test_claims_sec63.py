@@ -1,0 +1,235 @@
+"""The rules of C10-C13 (prlib.claims.sec63) on hand-made PLPRRun / Scratch results:
+each part passing and failing, the readings logic, the key numbers.
+
+Every execution e gets the offset OFFS[e] added to its gains, the same for every
+delta and strategy, so a difference of means between two of them is exact and its
+Welch SE is known by hand: var(OFFS, ddof=1) = 0.0005 / 3, so the SE of a
+difference of two means over 4 executions is sqrt(2 * 0.0005 / 3 / 4) = 0.009129;
+C12's 2.64 SE is 0.0241 and C13's 2 SE is 0.0183.
+"""
+import numpy as np
+import pytest
+
+from prlib.claims import sec63 as v
+from prlib.domain import OFFICE
+from prlib.experiments.sec63_plpr import PLPRRun, Scratch
+
+DELTAS = (0.0, 0.25, 0.5, 0.75, 1.0)
+NE, NT = 4, 50
+OFFS = np.array([-0.015, -0.005, 0.005, 0.015])
+SE_DIFF = np.sqrt(2 * OFFS.var(ddof=1) / NE)
+PAPER_SIZES = (1, 14, 25, 40, 48)
+PAPER_END = (0.16, 0.25, 0.25, 0.25, 0.25)
+
+
+def goals(core_rooms):
+    """NT goal cells: task i < len(core_rooms) in room core_rooms[i], the others spread over
+    the rooms (each a distinct cell of its room)."""
+    rooms = list(core_rooms) + [i % OFFICE.n_rooms for i in range(NT - len(core_rooms))]
+    used: dict = {}
+    out = []
+    for r in rooms:
+        k = used.get(r, 0)
+        used[r] = k + 1
+        out.append(OFFICE.room_cells(r)[k])
+    return np.array(out)
+
+
+def run(sizes=PAPER_SIZES, end=PAPER_END, start=0.15, core_rooms=range(14)) -> PLPRRun:
+    """A PLPRRun whose execution e stores the first sizes[d] (or sizes[d][e]) tasks of its
+    order at delta d and gains start[d] + OFFS[e] on the first 10 tasks, end[d] + OFFS[e]
+    on the last 10 (0.2 in between).  Every order is 0 .. NT-1."""
+    nd = len(DELTAS)
+    start = np.broadcast_to(start, (nd,))
+    added = np.zeros((nd, NE, NT), bool)
+    gain = np.full((nd, NE, NT), 0.2)
+    for d in range(nd):
+        size = np.broadcast_to(sizes[d], (NE,))
+        for e in range(NE):
+            added[d, e, :size[e]] = True
+        gain[d, :, :10] = start[d] + OFFS[:, None]
+        gain[d, :, -10:] = end[d] + OFFS[:, None]
+    zeros = np.zeros((nd, NE, NT))
+    return PLPRRun(np.array(DELTAS), np.tile(np.arange(NT), (NE, 1)), goals(core_rooms), gain,
+                   zeros, zeros, zeros, zeros, added, np.cumsum(added, axis=-1),
+                   np.zeros((nd, NE, NT, OFFICE.n_states), np.int8))
+
+
+def scratch(random=0.12, greedy=0.12, egreedy=0.12, boltzmann=0.12) -> Scratch:
+    levels = [random, greedy, egreedy, boltzmann]
+    gain = np.array([np.full((NE, NT), lv) + OFFS[:, None] for lv in levels])
+    return Scratch(np.array(["random", "1-greedy", "egreedy", "boltzmann"]),
+                   np.tile(np.arange(NT), (NE, 1)), gain)
+
+
+def fails(rec) -> str:
+    return rec["evidence"].split("fails:")[-1] if "fails:" in rec["evidence"] else ""
+
+
+def failing(rec, label="default") -> list:
+    """The parts of the rule that fail under ``label``."""
+    return [k for k, ok in rec["measured"][label]["parts"].items() if not ok]
+
+
+def test_hand_made_numbers_are_what_the_docstring_says():
+    assert SE_DIFF == pytest.approx(0.009129, abs=1e-6)
+    assert v.C12_Z * SE_DIFF == pytest.approx(0.0241, abs=1e-4)
+
+
+def test_a_paper_like_run_reproduces_every_claim():
+    recs = v.check({"default": run()}, scratch())
+    assert [r["id"] for r in recs] == ["C10", "C11", "C12", "C13"]
+    assert all(r["verdict"] == "reproduced" for r in recs), [r["evidence"] for r in recs]
+
+
+# ------------------------------------------------------------ C10
+@pytest.mark.parametrize("sizes, part", [
+    ((np.array([1, 1, 1, 2]), 14, 25, 40, 48), "δ = 0: one policy"),
+    ((1, 10, 25, 40, 48), "δ = 0.25: mean in [11, 17]"),
+    ((1, 18, 25, 40, 48), "δ = 0.25: mean in [11, 17]"),
+    ((1, 14, 14, 40, 48), "grows strictly"),
+    ((1, 14, 25, 40, 44), "δ = 1: mean ≥ 45"),
+])
+def test_c10_each_part_fails(sizes, part):
+    rec = v.c10({"default": run(sizes=sizes)})
+    assert rec["verdict"] == "not reproduced" and part in fails(rec)
+    assert len(failing(rec)) == 1 and part in failing(rec)[0]  # only that part
+
+
+@pytest.mark.parametrize("sizes", [(1, 11, 25, 40, 45), (1, 17, 25, 40, 50),
+                                   (1, np.array([10, 11, 12, 11]), 25, 40, 45)])
+def test_c10_boundaries_pass(sizes):
+    """[11, 17] and >= 45 are closed; the mean over executions counts (11 above)."""
+    assert v.c10({"default": run(sizes=sizes)})["verdict"] == "reproduced"
+
+
+# ------------------------------------------------------------ C11
+def test_c11_more_than_half_the_rooms_with_exactly_one():
+    eight = [*range(8)] + [8] * 6  # 8 rooms with one policy, one room with six
+    seven = [*range(7)] + [7] * 7
+    assert v.c11({"default": run(core_rooms=eight)})["verdict"] == "reproduced"
+    rec = v.c11({"default": run(core_rooms=seven)})
+    assert rec["verdict"] == "not reproduced" and "exactly one > 7.5" in fails(rec)
+    m = rec["measured"]["default"]
+    assert m["exactly_one"]["mean"] == 7 and m["several"]["mean"] == 1 and m["none"]["mean"] == 7
+    assert m["shown_execution"] == {"execution": 0, "exactly_one": 7, "none": 7, "several": 1,
+                                    "library_size": 14}
+
+
+# ------------------------------------------------------------ C12
+@pytest.mark.parametrize("end, start, part", [
+    ((0.16, 0.195, 0.195, 0.195, 0.195), 0.15, "end > 0.2"),
+    ((0.16, 0.25, 0.25, 0.25, 0.25), 0.26, "end above start"),
+    ((0.16, 0.25, 0.25, 0.25, 0.28), 0.15, "no pair differs by > 2.64 SE"),  # 0.03 > 0.0241
+    ((0.125, 0.25, 0.25, 0.25, 0.25), 0.15, "δ = 0: end in [0.13, 0.19]"),
+    ((0.23, 0.25, 0.25, 0.25, 0.25), 0.15, "δ = 0: end in [0.13, 0.19]"),
+])
+def test_c12_each_part_fails(end, start, part):
+    rec = v.c12({"default": run(end=end, start=start)})
+    assert rec["verdict"] == "not reproduced" and part in fails(rec)
+    assert len(failing(rec)) == 1 and part in failing(rec)[0]
+
+
+def test_c12_a_gap_within_2_64_se_is_no_significant_difference():
+    rec = v.c12({"default": run(end=(0.16, 0.25, 0.25, 0.25, 0.27))})  # 0.02 < 0.0241
+    assert rec["verdict"] == "reproduced"
+    assert rec["measured"]["default"]["pairs"]["0.25-1"]["se"] == pytest.approx(SE_DIFF, abs=1e-4)
+
+
+# ------------------------------------------------------------ C13
+def test_c13_each_part_fails_and_the_reading_without_random():
+    paper = {"default": run()}
+    # (a) random at almost 0 (Fig. 2): fails "all strategies" only, passes "without random"
+    rec = v.c13(paper, scratch(random=0.02))
+    assert rec["verdict"] == "reproduced under another reading"
+    assert rec["readings"] == {"default / all strategies": False, "default / without random": True}
+    assert "passes under: default / without random" in rec["evidence"]
+    # (b) a strategy at 0.149: 0.25 / 0.149 = 1.68 < 1.7 (delta = 0 at 0.2 still beats it)
+    high0 = {"default": run(end=(0.2, 0.25, 0.25, 0.25, 0.25))}
+    rec = v.c13(high0, scratch(egreedy=0.149))
+    assert rec["verdict"] == "not reproduced"
+    assert rec["measured"]["default / all strategies"]["parts"] == {
+        "scratch in [0.09, 0.15]": True, "PLPR ≥ 1.7 × each": False, "δ = 0 above each by > 2 SE": True}
+    # (c) delta = 0 only 0.01 above scratch (< 2 SE = 0.0183)
+    rec = v.c13({"default": run(end=(0.13, 0.25, 0.25, 0.25, 0.25))}, scratch())
+    assert rec["verdict"] == "not reproduced"
+    assert rec["measured"]["default / without random"]["parts"]["δ = 0 above each by > 2 SE"] is False
+    # ... and 0.02 above is enough
+    assert v.c13({"default": run(end=(0.14, 0.25, 0.25, 0.25, 0.25))}, scratch())["verdict"] == "reproduced"
+
+
+# ------------------------------------------------------------ the readings
+def test_readings_first_is_the_runs_own():
+    good, bad = run(), run(sizes=(1, 14, 25, 40, 44))
+    rec = v.c10({"default": good, "w_omega=greedy": bad})
+    assert rec["verdict"] == "reproduced"
+    assert rec["readings"] == {"default": True, "w_omega=greedy": False}
+    rec = v.c10({"default": bad, "w_omega=greedy": good, "nu_sec63=0.05": bad})
+    assert rec["verdict"] == "reproduced under another reading"
+    assert "passes under: w_omega=greedy" in rec["evidence"]
+    rec = v.c10({"default": bad, "w_omega=greedy": bad})
+    assert rec["verdict"] == "not reproduced"
+    assert "[default] δ = 1" in fails(rec) and "[w_omega=greedy] δ = 1" in fails(rec)
+    assert set(rec["measured"]) == {"default", "w_omega=greedy"}
+
+
+def test_c13_labels_cross_the_runs_readings_with_the_words_readings():
+    rec = v.c13({"default": run(sizes=PAPER_SIZES, end=(0.13, 0.25, 0.25, 0.25, 0.25)),
+                 "nu_sec63=0.05": run()}, scratch(random=0.02))
+    assert list(rec["readings"]) == ["default / all strategies", "default / without random",
+                                     "nu_sec63=0.05 / all strategies", "nu_sec63=0.05 / without random"]
+    assert rec["readings"] == {"default / all strategies": False, "default / without random": False,
+                               "nu_sec63=0.05 / all strategies": False, "nu_sec63=0.05 / without random": True}
+    assert rec["verdict"] == "reproduced under another reading"
+
+
+# ------------------------------------------------------------ numbers, tables, bad input
+def test_numbers_by_hand():
+    r = run(sizes=(1, np.array([13, 14, 15, 14]), 25, 40, 48), end=(0.16, 0.24, 0.25, 0.26, 0.25))
+    n = v.numbers({"default": r, "other": run(sizes=(1, 1, 1, 1, 1))}, scratch(greedy=0.1))
+    assert set(n) == {"fig7_size_d0", "fig7_size_d025", "fig7_size_d05", "fig7_size_d075", "fig7_size_d1",
+                      "fig8_rooms_one_core_d025", "fig9_end_d0", "fig9_end_plpr", "fig9_scratch_random",
+                      "fig9_scratch_greedy", "fig9_scratch_egreedy", "fig9_scratch_boltzmann"}
+    assert n["fig7_size_d025"] == pytest.approx({"mean": 14.0, "se": np.sqrt(2 / 3) / 2, "n": 4})
+    assert n["fig7_size_d0"] == {"mean": 1.0, "se": 0.0, "n": 4}
+    se1 = OFFS.std(ddof=1) / 2  # one mean over 4 executions
+    assert n["fig9_end_d0"] == pytest.approx({"mean": 0.16, "se": se1, "n": 4})
+    assert n["fig9_end_plpr"] == pytest.approx({"mean": 0.25, "se": se1, "n": 4})
+    assert n["fig9_scratch_greedy"] == pytest.approx({"mean": 0.1, "se": se1, "n": 4})
+    # the first 13 tasks in rooms 0..12 are in every execution's library; the 14th and 15th
+    # tasks (rooms 13, 0) only in some: execution sizes 13, 14, 15, 14 give 13, 14, 13, 14 rooms
+    assert n["fig8_rooms_one_core_d025"] == pytest.approx({"mean": 13.5, "se": np.sqrt(1 / 3) / 2, "n": 4})
+
+
+def test_tables_have_the_papers_values_beside_ours():
+    runs = {"default": run(), "w_omega=greedy": run()}
+    t7 = v.table(runs, figure="7")
+    assert list(t7.columns) == ["paper", "default", "w_omega=greedy"] and t7.loc["0.25", "paper"].startswith("≈ 14")
+    assert t7.loc["1", "default"] == "48.0 ± 0.0"
+    assert v.table(runs, figure="8").loc["exactly one", "default"] == "14.0 ± 0.0"
+    assert v.table(runs, figure="9a").loc["0", "end (default)"] == "0.160 ± 0.011"
+    t9 = v.table(runs, scratch(), figure="9b")
+    assert t9.iloc[0]["paper"] == "≈ 0.12" and t9.iloc[0]["PLPR level / this"] == "2.08"
+    with pytest.raises(ValueError, match="^figure: must be one of"):
+        v.table(runs, figure="10")
+    with pytest.raises(ValueError, match="^scratch"):
+        v.table(runs, figure="9b")
+
+
+def test_bad_input_is_refused():
+    with pytest.raises(ValueError, match="^runs: expected a dict"):
+        v.check({}, scratch())
+    with pytest.raises(ValueError, match="^runs: expected a dict"):
+        v.check(run(), scratch())
+    one = run()
+    one = PLPRRun(*(getattr(one, k)[:, :1] if k in ("gain", "W_max", "W_omega", "W_running", "W_greedy",
+                                                    "added", "lib_size", "policy")
+                    else (one.order[:1] if k == "order" else getattr(one, k)) for k in one.arrays()))
+    with pytest.raises(ValueError, match=r"^runs\['default'\]: the verdicts need at least 2 executions"):
+        v.check({"default": one}, scratch())
+    with pytest.raises(ValueError, match=r"^shown_execution: must be an integer in \[0, 3\]"):
+        v.check({"default": run()}, scratch(), shown_execution=4)
+    missing = PLPRRun(*(getattr(run(), k)[1:] if k != "order" and k != "goals" else getattr(run(), k)
+                        for k in run().arrays()))  # no delta = 0
+    with pytest.raises(ValueError, match="^delta: 0"):
+        v.check({"default": missing}, scratch())
