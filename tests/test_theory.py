@@ -1,13 +1,22 @@
 """prlib.theory (Sec. 5.2): definitions on hand-made numbers, the W* bound, the
-reuse-gain estimator against an analytic answer, bad input, determinism, and
-the C14/C15 verdict rules."""
+reuse-gain estimator against an analytic answer, the readings it honours (wall
+rule, gain), bad input and determinism.  (The C14/C15 rules: test_claims_sec52.py.)"""
+from math import erf, sqrt
+
 import numpy as np
 import pytest
 
-from prlib import claims, kernels, theory
+from prlib import kernels, theory
+from prlib.config import QParams, Readings, ReuseParams
 from prlib.domain import OFFICE, Domain, task_distribution
+from prlib.streams import seeds
 
-GAMMA = 0.95
+GAMMA = QParams().gamma
+FOLLOW = ReuseParams(psi=1.0, nu=1.0)  # pi-reuse that follows the past policy at every step
+
+
+def S(name, n):
+    return seeds(7, f"test/{name}", n)
 
 
 # ----------------------------------------------------------------- Definitions 6-8
@@ -101,10 +110,24 @@ def test_reuse_distance_and_asymmetry_on_hand_made_matrices():
     assert a["relative"] == pytest.approx(1.0)
     assert a["max_abs_diff"] == pytest.approx(0.2)
     assert a["significant_fraction"] == 1.0  # 0.2 > 2 sqrt(2) 0.01
+    assert theory.asymmetry(one_way, sd=0.1)["significant_fraction"] == 0.0  # 0.2 < 2 sqrt(2) 0.1
     rng = np.random.default_rng(0)
     x = rng.normal(size=50)
     assert theory.asymmetry(sym, replicate=(x, x + 0.01 * rng.normal(size=50)))["split_half_r"] > 0.99
     assert abs(theory.asymmetry(sym, replicate=(x, rng.normal(size=50)))["split_half_r"]) < 0.5
+
+
+def test_distance_asymmetry_reads_the_replicate_both_ways():
+    # W* = (0.5, 0.5); W_01 = 0.3, W_10 = 0.1: d_01 - d_10 = (0.5 - 0.3) - (0.5 - 0.1) = -0.2
+    W = np.array([[0.5, 0.3, 0.1], [0.1, 0.5, 0.1], [0.2, 0.2, 0.5]])
+    Ws = np.full(3, 0.5)
+    rep = theory.Replicate(np.array([0, 0, 1]), np.array([1, 2, 2]),
+                           np.array([[0.3, 0.1], [0.1, 0.2], [0.1, 0.2]]),
+                           np.array([[0.31, 0.09], [0.1, 0.21], [0.12, 0.2]]), sd=0.01)
+    a = theory.distance_asymmetry(W, Ws, rep)
+    # the split-half pairs: first (-0.2, 0.1, 0.1), second (-0.22, 0.11, 0.08): strongly correlated
+    assert a["split_half_r"] > 0.95
+    assert a["max_abs_diff"] == pytest.approx(0.2)
 
 
 # ----------------------------------------------------------------- Definition 10, Eq. 7
@@ -128,26 +151,23 @@ def test_eta_is_one_for_exact_estimates_and_falls_as_they_drift():
     assert np.isnan(theory.proper_execution(np.nan, 0.2, 0.4, 0.4))
 
 
-def test_theorem3_bound_and_optimality():
+def test_theorem3_bound_optimality_and_theorem2_level():
     bound, ok = theory.theorem3_bound([0.3, 0.1], [0.8, 0.8], 0.5, [0.5, 0.5])
     assert bound == pytest.approx([0.2, 0.2]) and ok.tolist() == [True, False]
     assert theory.optimality(0.45, 0.5) == pytest.approx(0.9)
-    assert theory.basis_delta_theorem2(0.9, 0.25) == pytest.approx(0.45)
+    assert theory.theorem2_level(0.9, 0.25) == pytest.approx(0.45)
+    assert theory.theorem2_level(0.9, 0.75) == pytest.approx(1.35)  # outside Definition 6's range
 
 
-def test_theorem1_conditions_on_hand_made_numbers():
-    lib = np.array([[1, 2, 3, 3, 3], [1, 1, 2, 2, 2]])
-    c = theory.theorem1_conditions([0.99, 0.97], [0.99, 0.96], 0.0, lib, last=2)
-    assert c["i"]["holds"] and c["ii"]["holds"] and not c["iii"]["holds"]
-    assert c["iii"]["added_last"] == 0.0
-    c = theory.theorem1_conditions([0.99, 0.5, np.nan], [0.99, 0.99, 0.99], 0.3, lib, last=4)
-    # a NaN eta (not measurable) is a failure, not an exclusion: 1 proper execution of 3,
-    # and the strict (every-execution) eta is 0
-    assert not c["i"]["holds"] and c["i"]["fraction_proper"] == pytest.approx(1 / 3)
-    assert c["i"]["eta_min"] == 0.0 and c["i"]["eta_nan"] == 1 and c["i"]["eta_median"] == pytest.approx(0.745)
-    assert not c["ii"]["holds"] and c["iii"]["added_last"] == 1.5
-    c = theory.theorem1_conditions([0.99, 0.5], [0.99, 0.99], 0.3, lib, last=4)
-    assert c["i"]["eta_min"] == 0.5 and c["i"]["fraction_proper"] == 0.5
+def test_eq8_counts_a_run_without_a_measurable_eta_as_a_failure():
+    # run 0: eta 0.5, W_Omega 0.3 > 0.5 * 0.5 * 0.5 = 0.125; run 1: eta NaN would pass
+    # trivially with eta = 0 (bound 0), but has no confidence
+    eta = theory.proper_execution([0.1, 0.1], [0.2, np.nan], [0.4, 0.4], [0.4, 0.4])
+    assert eta[0] == pytest.approx(0.5) and np.isnan(eta[1])
+    bound, holds = theory.theorem3_runs([0.3, 0.3], eta, 0.5, [0.5, 0.5])
+    assert bound[0] == pytest.approx(0.125) and np.isnan(bound[1])
+    assert holds.tolist() == [True, False]
+    assert theory.theorem3_bound([0.3, 0.3], 1.0, 0.5, [0.5, 0.5])[1].tolist() == [True, True]
 
 
 def test_eta_exact_estimator_against_the_normal_distribution():
@@ -155,33 +175,24 @@ def test_eta_exact_estimator_against_the_normal_distribution():
     W, sd, n = 0.3, 0.03, 20000
     eta = theory.eta_exact_estimator(W, sd, 0.4, 0.0, draws=n, seed=1)
     assert eta.shape == (n,) and np.all(eta <= 1)
-    from math import erf, sqrt
-    Phi = lambda x: 0.5 * (1 + erf(x / sqrt(2)))
+    Phi = lambda x: 0.5 * (1 + erf(x / sqrt(2)))  # noqa: E731
     p = Phi((1 / 0.95 - 1) * W / sd) - Phi(-0.05 * W / sd)  # 0.392
     assert abs(np.mean(eta >= 0.95) - p) < 5 * np.sqrt(p * (1 - p) / n)
-    assert np.all(theory.eta_exact_estimator([0.3, 0.2], 0.0, 0.4, 0.0, draws=3) == 1.0)
-
-
-def test_eq8_counts_a_run_without_a_measurable_eta_as_a_failure():
-    # run 0: eta 0.5, W_Omega 0.3 > 0.5 * 0.5 * 0.5; run 1: eta NaN (W_max_learn NaN) would
-    # pass trivially with eta = 0, but has no confidence
-    one = lambda a, b: np.array([a, b], dtype=float).reshape(1, 1, 2, 1)
-    held = {"W_max_hat": one(0.1, 0.1), "W_max_learn": one(0.2, np.nan), "W_pi_hat": one(0.4, 0.4),
-            "W_pi": one(0.4, 0.4), "W_omega": one(0.3, 0.3)}
-    t3 = theory.theorem3_arrays(held, [0.5, 0.5], [0.5])
-    assert t3["bound"][0, 0, 0, 0] == pytest.approx(0.125) and np.isnan(t3["bound"][0, 0, 1, 0])
-    assert t3["holds"].ravel().tolist() == [True, False]
-    assert t3["holds_eta1"].ravel().tolist() == [True, True]  # 0.3 > 0.25: eta plays no part
+    assert np.all(theory.eta_exact_estimator([0.3, 0.2], 0.0, 0.4, 0.0, draws=3, seed=0) == 1.0)
+    assert np.isnan(theory.eta_exact_estimator(0.3, np.nan, 0.4, 0.0, draws=3, seed=0)).all()
 
 
 # ----------------------------------------------------------------- bad input
+P0 = np.zeros((2, OFFICE.n_states), np.int8)
+
+
 @pytest.mark.parametrize("call, name", [
-    (lambda: theory.delta_similar(0.3, 0.5, 1.5), "delta"),
+    (lambda: theory.delta_similar(0.3, 0.5, 1.5), r"delta.*\[0\.0, 1\.0\]"),
     (lambda: theory.delta_similar(0.3, 0.5, -0.1), "delta"),
     (lambda: theory.is_basis_library(np.ones((2, 3)), np.ones(3), 2.0, [0, 1]), "delta"),
     (lambda: theory.theorem3_bound(0.3, 1.2, 0.5, 0.5), "eta"),
     (lambda: theory.theorem3_bound(0.3, -0.1, 0.5, 0.5), "eta"),
-    (lambda: theory.basis_delta_theorem2(1.5, 0.5), "eta"),
+    (lambda: theory.theorem2_level(1.5, 0.5), "eta"),
     (lambda: theory.is_basis_library(np.ones((2, 3)), np.ones(4), 0.5, [0, 1]), "W_star"),
     (lambda: theory.is_basis_library(np.ones((2, 3)), np.ones(3), 0.5, [0]), "own"),
     (lambda: theory.is_basis_library(np.ones((2, 3)), np.ones(3), 0.5, [0, 5]), "own"),
@@ -190,24 +201,31 @@ def test_eq8_counts_a_run_without_a_measurable_eta_as_a_failure():
     (lambda: theory.proper_execution([0.1, 0.2], [0.1, 0.2, 0.3], 0.4, 0.4), "W_max_hat, W_max"),
     (lambda: theory.reuse_distance(np.ones((2, 3)), np.ones(2)), "W_own"),
     (lambda: theory.asymmetry(np.ones((2, 3))), "D"),
+    (lambda: theory.asymmetry(np.ones((2, 2)), sd=0.1, z=-1), "z"),
     (lambda: theory.similarity_asymmetry(np.ones((2, 2)), np.ones(3), 0.5), "W_star"),
-    (lambda: theory.reuse_gains(np.zeros((2, OFFICE.n_states), np.int8), [0, 1], [(1, 1)]), "rows"),
-    (lambda: theory.reuse_gains(np.zeros((2, OFFICE.n_states), np.int8), [0, 2], [(1, 1), (2, 1)]), "rows"),
-    (lambda: theory.reuse_gains(np.zeros((1, 7), np.int8), [0], [(1, 1)]), "policies"),
-    (lambda: theory.reuse_gains(np.zeros((1, OFFICE.n_states), np.int8), [0], [(0, 0)]), "goal"),
-    (lambda: theory.policy_gain(np.zeros((2, OFFICE.n_states), np.int8), [(1, 1)]), "goals"),
-    (lambda: theory.bfs_bound([(1, 1)], gamma=5), r"gamma.*\[0\.0, 1\.0\]"),
-    (lambda: theory.bfs_bound([(1, 1)], horizon=0), "horizon.*>= 1"),
-    (lambda: theory.gain_upper_bound([(1, 1)], horizon=-1), "horizon.*>= 1"),
-    (lambda: theory.min_moves([(1, 1)], max_moves=0), "max_moves"),
-    (lambda: theory.theorem1_conditions([1.0], [1.0], 0.0, np.ones((1, 5)), last=5), r"last.*\[1, 4\]"),
-    (lambda: theory.theorem1_conditions([1.0], [1.0], 0.0, np.ones((1, 5)), last=0), "last"),
-    (lambda: theory.theorem1_conditions([1.0], [1.0], 0.0, np.ones((1, 5)), tol=1.0), "tol"),
-    (lambda: theory.theorem1_conditions([1.0, 1.0], [1.0], 0.0, np.ones((1, 5))), "eta, optimal"),
     (lambda: theory.similarity_asymmetry(np.ones((2, 2)), np.ones(2), 0.5, se=np.ones(3)), "se"),
     (lambda: theory.similarity_asymmetry(np.ones((2, 2)), np.ones(2), 0.5, z=-1), "z"),
-    (lambda: theory.eta_exact_estimator(0.3, -0.1, 0.4, 0.0), "se_max"),
-    (lambda: theory.eta_exact_estimator(0.3, 0.1, 0.4, 0.0, draws=0), "draws"),
+    (lambda: theory.reuse_gains(P0, [0, 1], [(1, 1)], S("a", 1), 2, QParams(episodes=1)), "rows"),
+    (lambda: theory.reuse_gains(P0, [0, 2], [(1, 1), (2, 1)], S("a", 2), 2, QParams(episodes=1)), "rows"),
+    (lambda: theory.reuse_gains(np.zeros((1, 7), np.int8), [0], [(1, 1)], S("a", 1), 2), "policies"),
+    (lambda: theory.reuse_gains(P0[:1], [0], [(0, 0)], S("a", 1), 2), "goal"),
+    (lambda: theory.reuse_gains(P0[:1], [0], [(1, 1)], S("a", 1), 1, QParams(episodes=1)), "samples"),
+    (lambda: theory.reuse_gains(P0[:1], [0], [(1, 1)], S("a", 1), 3, QParams(episodes=5)),
+     r"seeds: expected 3 seeds"),
+    (lambda: theory.policy_gain(P0, [(1, 1)], S("a", 1), 10), "goals"),
+    (lambda: theory.policy_gain(P0[:1], [(1, 1)], S("a", 2), 10), "seeds"),
+    (lambda: theory.policy_gain(P0[:1], [(1, 1)], S("a", 1), 1), r"episodes.*>= 2"),
+    (lambda: theory.bfs_bound([(0, 0)]), "goal"),
+    (lambda: theory.min_moves([(1, 1)], max_moves=0), r"max_moves.*>= 1"),
+    (lambda: theory.min_moves([(1, 1)], bins=0), "bins"),
+    (lambda: theory.transition_model(0, 1), r"samples.*>= 1"),
+    (lambda: theory.transition_model(10, -1), r"seed.*>= 0"),
+    (lambda: theory.value_iteration(np.ones((3, 4, 2)), [0]), "P"),
+    (lambda: theory.value_iteration(np.ones((3, 4, 3)) / 3, [5]), "goal_states"),
+    (lambda: theory.value_iteration(np.ones((3, 4, 3)) / 3, [0], gamma=1.5), "gamma"),
+    (lambda: theory.replicate_pairs(4, 7, 0), r"pairs.*\[2, 6\]"),
+    (lambda: theory.eta_exact_estimator(0.3, -0.1, 0.4, 0.0, 3, 0), "se_max"),
+    (lambda: theory.eta_exact_estimator(0.3, 0.1, 0.4, 0.0, draws=0, seed=0), "draws"),
 ])
 def test_bad_input_raises_value_error_naming_it(call, name):
     with pytest.raises(ValueError, match=name):
@@ -234,24 +252,67 @@ def test_reuse_gain_estimator_is_unbiased_on_an_analytic_case():
     east = np.array([[1, 0]], np.int8)
     exact = _corridor_gain()
     # psi = 1, nu = 1: the past policy acts at every step, so the reuse gain is its gain
-    W, se = theory.reuse_gains(east, [0], [(1, 0)], samples=20000, psi=1.0, nu=1.0,
-                               seed=3, domain=CORRIDOR)
+    W, se = theory.reuse_gains(east, [0], [(1, 0)], S("k1", 1), 20000, QParams(episodes=1), FOLLOW,
+                               domain=CORRIDOR)
     assert abs(W[0] - exact) < 4.5 * se[0], (W[0], exact, se[0])
     # theta with K > 1 (alpha = 0: nothing learned, so every run has the same mean)
-    W, se = theory.reuse_gains(east, [0], [(1, 0)], samples=40, K=500, psi=1.0, nu=1.0,
-                               alpha=0.0, seed=4, domain=CORRIDOR)
+    W, se = theory.reuse_gains(east, [0], [(1, 0)], S("k500", 40), 40, QParams(alpha=0.0, episodes=500),
+                               FOLLOW, domain=CORRIDOR)
     assert abs(W[0] - exact) < 4.5 * se[0], (W[0], exact, se[0])
     # and the planned optimal policy is East, with that gain
-    opt = theory.optimal_gain([(1, 0)], episodes=20000, model_samples=200, seed=5, domain=CORRIDOR)
+    opt = theory.optimal_gain([(1, 0)], 20000, 200, 5, S("opt", 1), domain=CORRIDOR)
     assert opt.policy[0, 0] == 1
     assert abs(opt.W[0] - exact) < 4.5 * opt.se[0]
     assert opt.upper[0] >= exact
 
 
+def test_the_gain_reading_h_scales_every_gain_by_gamma():
+    """gain = "h": a goal on the h-th action gains gamma**h, gamma times gamma**(h-1)."""
+    east = np.array([[1, 0]], np.int8)
+    h = Readings(gain="h")
+    exact = GAMMA * _corridor_gain()
+    W, se = theory.reuse_gains(east, [0], [(1, 0)], S("gain", 1), 20000, QParams(episodes=1), FOLLOW,
+                               h, domain=CORRIDOR)
+    assert abs(W[0] - exact) < 4.5 * se[0], (W[0], exact, se[0])
+    # the same seeds under both readings: every episode's gain differs by the factor gamma
+    a = theory.policy_gain(east, [(1, 0)], S("pg", 1), 500, domain=CORRIDOR)[0]
+    b = theory.policy_gain(east, [(1, 0)], S("pg", 1), 500, readings=h, domain=CORRIDOR)[0]
+    assert b[0] == pytest.approx(GAMMA * a[0], rel=1e-12)
+    goals = [(3, 3), (10, 5)]
+    assert theory.bfs_bound(goals, readings=h) == pytest.approx(GAMMA * theory.bfs_bound(goals), rel=1e-12)
+    assert theory.gain_upper_bound(goals, readings=h) == pytest.approx(
+        GAMMA * theory.gain_upper_bound(goals), rel=1e-12)
+    P = theory.transition_model(20, 3, CORRIDOR)
+    V1, p1 = theory.value_iteration(P, [1])
+    Vh, ph = theory.value_iteration(P, [1], readings=h)
+    assert np.array_equal(p1, ph) and Vh == pytest.approx(GAMMA * V1, rel=1e-12)
+
+
+#: Three cells in a row, the middle one a wall: under the ``endpoint`` rule a move East
+#: from x in (0.8, 1) can land beyond it, in cell 2; under ``path`` never.
+JUMP = Domain.from_text("c-c", name="jump")
+
+
+def test_the_wall_reading_decides_whether_a_move_jumps_a_one_cell_wall():
+    """P(East from cell 0 lands in cell 2) under ``endpoint``: x + 1 + u >= 2 with x ~ U(0, 1),
+    u ~ U(-0.2, 0.2) has probability int_0.8^1 (x - 0.8) / 0.4 dx = 0.05, and y + v must stay
+    in the row: 1 - 2 int_0^0.2 (0.2 - y) / 0.4 dy = 0.9; together 0.045."""
+    n = 20000
+    P = theory.transition_model(n, 11, JUMP, Readings(wall="endpoint"))
+    assert abs(P[0, 1, 2] - 0.045) < 4.5 * np.sqrt(0.045 * 0.955 / n), P[0, 1, 2]
+    assert theory.transition_model(n, 11, JUMP)[0, 1, 2] == 0.0  # path (the default)
+    assert np.allclose(P.sum(axis=2), 1.0)
+    # and the valid bound follows the rule: 1 move suffices only when a wall can be jumped
+    path = theory.min_moves([(2, 0)], max_moves=5, domain=JUMP)
+    jump = theory.min_moves([(2, 0)], max_moves=5, domain=JUMP, readings=Readings(wall="endpoint"))
+    assert path[0, :, :5].min() == 6  # unreachable within 5 moves under path
+    assert jump[0, :, :5].min() == 1
+
+
 @pytest.fixture(scope="module")
 def office_opt():
     goals = [t.goal for t in task_distribution(50, seed=2013)[:3]]
-    return goals, theory.optimal_gain(goals, episodes=4000, model_samples=100, seed=11)
+    return goals, theory.optimal_gain(goals, 4000, 100, 11, S("office", 3))
 
 
 def test_optimal_gain_lies_under_the_valid_upper_bound(office_opt):
@@ -260,7 +321,7 @@ def test_optimal_gain_lies_under_the_valid_upper_bound(office_opt):
     assert np.all(opt.upper <= 1.0) and np.all(opt.W > 0.1)
     # the planned policy beats a policy that always goes North by a wide margin
     north = np.zeros((3, OFFICE.n_states), np.int8)
-    Wn, _ = theory.policy_gain(north, goals, episodes=2000, seed=12)
+    Wn, _ = theory.policy_gain(north, goals, S("north", 3), 2000)
     assert np.all(Wn < opt.W - 0.05)
 
 
@@ -282,7 +343,7 @@ def test_min_moves_never_exceeds_the_moves_actually_taken(office_opt):
             x, y = s % w + rng.random(), s // w + rng.random()
             bound = n[g, int(y * bins), int(x * bins)]
             for k in range(1, 101):
-                x, y = kernels.move(OFFICE.wall, x, y, int(opt.policy[g, s]), st)
+                x, y = kernels.move(OFFICE.wall, x, y, int(opt.policy[g, s]), kernels.PATH, st)
                 s = int(y) * w + int(x)
                 if s == goal:
                     assert k >= bound, (goals[g], k, bound)
@@ -302,7 +363,7 @@ def test_the_naive_bfs_bound_can_be_beaten():
     for _ in range(2000):
         x, y = rng.random(), rng.random()
         for k in range(1, 100):
-            x, y = kernels.move(dom.wall, x, y, 1, st)
+            x, y = kernels.move(dom.wall, x, y, 1, kernels.PATH, st)
             if int(x) == d:
                 short += k < d
                 break
@@ -324,7 +385,7 @@ def _follow_in_python(wall, policy, goal, episodes, seed, horizon=100, gamma=GAM
         s = int(rng.choice(starts))
         x, y = s % w + rng.random(), s // w + rng.random()
         for h in range(1, horizon + 1):
-            x, y = kernels.move(wall, x, y, int(policy[s]), st)
+            x, y = kernels.move(wall, x, y, int(policy[s]), kernels.PATH, st)
             s = int(y) * w + int(x)
             if s == goal:
                 g[e] = gamma ** (h - 1)
@@ -336,8 +397,8 @@ def test_greedy_gain_and_psi_1_reuse_gain_match_an_independent_step_loop(office_
     """policy_gain (W* here) and reuse_gains at psi = nu = 1 against _follow_in_python:
     checks the engine's start distribution, gain convention, horizon and pair indexing."""
     goals, opt = office_opt
-    W, se = theory.reuse_gains(opt.policy, np.arange(3), goals, samples=20000, psi=1.0, nu=1.0,
-                               seed=13)
+    W, se = theory.reuse_gains(opt.policy, np.arange(3), goals, S("loop", 3), 20000,
+                               QParams(episodes=1), FOLLOW)
     for i, (gx, gy) in enumerate(goals):
         g = _follow_in_python(OFFICE.wall, opt.policy[i], gy * OFFICE.width + gx, 8000, seed=20 + i)
         m, s = g.mean(), g.std(ddof=1) / np.sqrt(g.size)
@@ -347,38 +408,34 @@ def test_greedy_gain_and_psi_1_reuse_gain_match_an_independent_step_loop(office_
 
 def test_reuse_gains_identical_on_one_and_two_threads(office_opt):
     goals, opt = office_opt
-    a = theory.reuse_gains(opt.policy, [0, 1, 2, 0], goals + [goals[1]], samples=30, seed=5,
-                           n_threads=1)
-    b = theory.reuse_gains(opt.policy, [0, 1, 2, 0], goals + [goals[1]], samples=30, seed=5,
-                           n_threads=2)
+    q = QParams(episodes=1)
+    args = (opt.policy, [0, 1, 2, 0], goals + [goals[1]])
+    a = theory.reuse_gains(*args, S("thr", 4), 30, q, n_threads=1)
+    b = theory.reuse_gains(*args, S("thr", 4), 30, q, n_threads=2)
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
-    c = theory.reuse_gains(opt.policy, [0, 1, 2, 0], goals + [goals[1]], samples=30, seed=6)
+    c = theory.reuse_gains(*args, S("other", 4), 30, q)
     assert not np.array_equal(a[0], c[0])
 
 
-# ----------------------------------------------------------------- verdict rules
-def _c14(eta_holds, sym_holds, basis):
-    cond = {"i": {"holds": eta_holds, "fraction_proper": 1.0 if eta_holds else 0.1,
-                  "eta_median": 0.97 if eta_holds else 0.6, "eta_min": 0.9, "optimal_median": 0.97},
-            "ii": {"holds": sym_holds, "one_way_fraction": 0.0 if sym_holds else 0.4},
-            "iii": {"holds": False, "added_last": 0.0, "last": 10}}
-    t2 = {"strict": {"eta": 0.0, "level": 0.0, "basis_fraction": 0.0},
-          "median": {"eta": 0.8, "level": 0.4, "basis_fraction": basis}}
-    return {0.25: {"conditions": cond, "basis_fraction": basis, "theorem2": t2}}
+def test_the_reuse_gain_matrix_and_its_replicate_are_independent_estimates(office_opt):
+    """W_ij from the matrix and from the replicate differ (fresh seeds), by about the
+    noise of one K = 1 estimate; ``sd`` is their pooled standard deviation."""
+    goals, opt = office_opt
+    q = QParams(episodes=1)
+    W, se = theory.reuse_gain_matrix(opt.policy, goals, S("matrix", 9), 400, q)
+    assert W.shape == se.shape == (3, 3)
+    # diagonal: a task's own optimal policy followed with psi_h = nu**h, the rest random
+    assert np.all(np.diag(W) > W[~np.eye(3, dtype=bool)].max() - 0.05)
+    pick = theory.replicate_pairs(3, 3, 0)
+    assert pick.tolist() == [[0, 1], [0, 2], [1, 2]]  # every pair of three
+    rep = theory.replicated_estimate(opt.policy, goals, W, pick, S("replicate", 6), 400, q)
+    assert np.array_equal(rep.first, np.stack([W[pick[:, 0], pick[:, 1]], W[pick[:, 1], pick[:, 0]]], 1))
+    assert not np.array_equal(rep.first, rep.second)
+    assert 0.2 * se.mean() < rep.sd < 5 * se.max()
 
 
-def test_c14_verdict_rules():
-    assert claims.check_theorems_1_2(_c14(True, True, 1.0))["verdict"] == "reproduced"
-    assert claims.check_theorems_1_2(_c14(True, True, 0.5))["verdict"] == "not reproduced"
-    assert (claims.check_theorems_1_2(_c14(False, True, 1.0))["verdict"]
-            == "reproduced under another reading")
-    r = claims.check_theorems_1_2(_c14(False, False, 0.0))
-    assert r["verdict"] == "not reproduced" and "premises hold at no" in r["evidence"]
-    assert "strict η = 0.00: 2ηδ = 0.00-basis" in r["evidence"] and "median η = 0.80" in r["evidence"]
-
-
-def test_c15_verdict_rules():
-    v = lambda f, prem: {0.5: {"fraction": f, "fraction_eta1": f, "premise": prem, "eta_median": 0.9}}
-    assert claims.check_theorem3(v(1.0, True))["verdict"] == "reproduced"
-    assert claims.check_theorem3(v(0.96, False))["verdict"] == "reproduced under another reading"
-    assert claims.check_theorem3(v(0.9, True))["verdict"] == "not reproduced"
+def test_transition_model_is_a_deterministic_function_of_its_seed():
+    a = theory.transition_model(30, 4, CORRIDOR)
+    assert np.array_equal(a, theory.transition_model(30, 4, CORRIDOR))
+    assert not np.array_equal(a, theory.transition_model(30, 5, CORRIDOR))
+    assert np.allclose(a.sum(axis=2), 1.0)

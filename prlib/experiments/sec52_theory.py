@@ -402,14 +402,11 @@ def theorems(c, run: PLPRRun, opt: Optimal, M: ReuseMatrix, a: Audit, h: HeldOut
     asym = theory.distance_asymmetry(W[:, :n], Ws[:n], M.replicate(), z)
     # Theorem 3 on the held-out runs
     eta3 = theory.proper_execution(h.W_max_hat, h.W_max_learn, h.W_pi_hat, h.W_pi)
-    nan = np.isnan(eta3)
     Wh = np.broadcast_to(Ws[opt.held_out][None, None, :], eta3.shape)
     bound, holds, bound1, holds1 = (np.zeros(eta3.shape) for _ in range(4))
     for d, delta in enumerate(run.deltas):
-        bound[d], holds[d] = theory.theorem3_bound(h.W_omega[d], np.where(nan[d], 1.0, eta3[d]), delta, Wh[d])
+        bound[d], holds[d] = theory.theorem3_runs(h.W_omega[d], eta3[d], delta, Wh[d])
         bound1[d], holds1[d] = theory.theorem3_bound(h.W_omega[d], 1.0, delta, Wh[d])
-    bound[nan] = np.nan
-    holds[nan] = False  # no confidence, no bound
     return Theorems(run.deltas, z, **out, **per_d, D=theory.reuse_distance(W[:, :n], Ws[:n]),
                     rooms=opt.rooms[:n], asym=np.array([asym[k] for k in Theorems.ASYM]),
                     sd=float(M.sd), **{k: (v.astype(bool) if k in ("basis_i", "basis_ii") else v)

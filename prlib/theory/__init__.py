@@ -15,7 +15,7 @@ The measurements of notebook 05 that use them are
 from .definitions import (BasisCheck, asymmetry, check_eta, delta_similar,
                           delta_similar_to_library, goal_states, is_basis_library, optimality,
                           proper_execution, reuse_distance, similarity_asymmetry, theorem2_level,
-                          theorem3_bound)
+                          theorem3_bound, theorem3_runs)
 from .estimators import (Replicate, distance_asymmetry, eta_exact_estimator, policy_gain,
                          replicate_pairs, replicated_estimate, reuse_gain_matrix, reuse_gains,
                          runs_per_pair)
@@ -25,7 +25,7 @@ from .planning import (OptimalGain, bfs_bound, bfs_distances, gain_upper_bound, 
 __all__ = [
     "BasisCheck", "asymmetry", "check_eta", "delta_similar", "delta_similar_to_library",
     "goal_states", "is_basis_library", "optimality", "proper_execution", "reuse_distance",
-    "similarity_asymmetry", "theorem2_level", "theorem3_bound",
+    "similarity_asymmetry", "theorem2_level", "theorem3_bound", "theorem3_runs",
     "Replicate", "distance_asymmetry", "eta_exact_estimator", "policy_gain", "replicate_pairs",
     "replicated_estimate", "reuse_gain_matrix", "reuse_gains", "runs_per_pair",
     "OptimalGain", "bfs_bound", "bfs_distances", "gain_upper_bound", "min_moves", "optimal_gain",

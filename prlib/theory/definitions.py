@@ -266,6 +266,20 @@ def theorem3_bound(W_omega, eta, delta, W_star) -> tuple[np.ndarray, np.ndarray]
                          f"{np.shape(W_star)} do not broadcast") from None
 
 
+def theorem3_runs(W_omega, eta, delta, W_star) -> tuple[np.ndarray, np.ndarray]:
+    """Eq. 8 on runs whose eta may be unmeasurable (NaN): the bound eta delta W*
+    (NaN there) and whether W_Omega > it (False there: no confidence, no bound;
+    taking eta = 0 instead would make the bound 0, which every run passes)."""
+    eta = np.asarray(eta, dtype=float)
+    nan = np.isnan(eta)
+    bound, holds = theorem3_bound(W_omega, np.where(nan, 1.0, eta), delta, W_star)
+    bound, holds = np.array(bound, dtype=float), np.array(holds, dtype=bool)
+    nan = np.broadcast_to(nan, bound.shape)
+    bound[nan] = np.nan
+    holds[nan] = False
+    return bound, holds
+
+
 def theorem2_level(eta, delta) -> float:
     """Theorem 2's similarity level 2 eta delta of the library PLPR builds (may exceed 1,
     which lies outside Definition 6's range)."""
