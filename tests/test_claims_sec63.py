@@ -173,6 +173,16 @@ def test_readings_first_is_the_runs_own():
     assert set(rec["measured"]) == {"default", "w_omega=greedy"}
 
 
+def test_by_reading_lists_each_reading_and_its_failing_parts():
+    good, bad = run(), run(sizes=(1, 10, 25, 40, 44))
+    t = v.by_reading(v.c10({"default": bad, "w_omega=greedy": good}))
+    top = "C10: reproduced under another reading"
+    assert list(t.index) == ["default", "w_omega=greedy"]
+    assert t.loc["default", (top, "holds")] == "no" and t.loc["w_omega=greedy", (top, "holds")] == "yes"
+    assert t.loc["default", (top, "failing parts")] == "δ = 0.25: mean in [11, 17], δ = 1: mean ≥ 45"
+    assert t.loc["w_omega=greedy", (top, "failing parts")] == ""
+
+
 def test_c13_labels_cross_the_runs_readings_with_the_words_readings():
     rec = v.c13({"default": run(sizes=PAPER_SIZES, end=(0.13, 0.25, 0.25, 0.25, 0.25)),
                  "nu_sec63=0.05": run()}, scratch(random=0.02))

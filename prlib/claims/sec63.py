@@ -236,6 +236,19 @@ def numbers(runs: dict, scratch) -> dict:
     return out
 
 
+def by_reading(rec: dict):
+    """A record's verdict per reading (a small DataFrame): whether the rule holds under
+    each reading label, the run's own first, and the parts that fail there."""
+    import pandas as pd
+
+    rows = [{"reading": label, "holds": "yes" if ok else "no",
+             "failing parts": ", ".join(k for k, v in rec["measured"][label]["parts"].items() if not v)}
+            for label, ok in rec["readings"].items()]
+    df = pd.DataFrame(rows).set_index("reading")
+    df.columns = pd.MultiIndex.from_product([[f"{rec['id']}: {rec['verdict']}"], df.columns])
+    return df
+
+
 def _ms(x, digits: int = 3) -> str:
     x = np.asarray(x, dtype=float)
     return f"{x.mean():.{digits}f} ± {x.std():.{digits}f}"

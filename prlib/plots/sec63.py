@@ -19,7 +19,7 @@ def _delta_color(delta: float, i: int):
     return DELTA_COLORS.get(round(float(delta), 6), plt.get_cmap("tab10")(i % 10))
 
 
-def _legend_below(fig, ax, ncol: int, y: float = -0.16):
+def _legend_below(ax, ncol: int, y: float = -0.16):
     """The axes' legend under the plot, off the data."""
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, y), ncol=ncol, fontsize=8, frameon=False)
 
@@ -174,7 +174,7 @@ def fig9_plpr_gain(run, scratch, name: str | None = None):
         ax.set_xlim(1, nt)
         ax.set_xlabel("task (in performance order)")
         ax.set_title(f"{t}: mean over {ne} executions, 95 % CI band", fontsize=10)
-        _legend_below(fig, ax, ncol=n)
+        _legend_below(ax, ncol=n)
     a.set_ylim(0, max(0.35, float(np.nanmax(run.gain.mean(axis=1))) * 1.1))
     a.set_ylabel("average gain of the task (K episodes)")
     fig.tight_layout()
