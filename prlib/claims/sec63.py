@@ -1,14 +1,12 @@
 """Claims C10-C13 (Sec. 6.3, Figs. 7-9): PLPR over the task distribution of Fig. 6.
 
-Every rule reads :class:`prlib.experiments.sec63_plpr.PLPRRun` results given as
-``runs``, a dict ``readings label -> PLPRRun`` whose first entry is the run's
-own readings and the others the side-by-side alternatives
-(:func:`prlib.experiments.sec63_plpr.plpr_readings`: W_Omega greedy, upsilon =
-0.05); :func:`prlib.claims.rules.judge` applies the rule under each.  "Start"
-and "end" of a sequence are its first and last :data:`FIG9_WINDOW` tasks (of
-50); each execution contributes one value (its window mean); "SE" is the Welch
-standard error over executions.  The thresholds were fixed from the paper's
-words (Sec. 6.3) before the alternative readings were run.
+Each rule is applied to the PLPR run under its own readings and, side by side,
+under W_Omega greedy and under upsilon = 0.05 (``runs``: readings label -> PLPRRun,
+the run's own first; :func:`prlib.experiments.sec63_plpr.plpr_readings`).  "Start"
+and "end" of a sequence are its first and last 10 tasks (of 50); each execution
+contributes one value, its window mean; "SE" is the Welch standard error over the
+executions.  The thresholds were fixed from the paper's words (Sec. 6.3) before
+the alternative readings were run.
 """
 from __future__ import annotations
 
