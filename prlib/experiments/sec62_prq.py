@@ -194,7 +194,7 @@ def run_prq(policies: np.ndarray, seeds: dict, q: QParams, reuse: ReuseParams, p
                    r.gains.reshape(shape + (K,)), r.extra["chosen"].reshape(shape + (K,)), W, P)
 
 
-_PRQ_READS = ("runs", "q", "prq") + PRQ_READINGS
+_PRQ_READS = ("runs", "q", "prq") + PRQ_READINGS  # [1:]: the same without "runs"
 
 
 @experiment("sec62/prq", result=PRQRuns, needs=(past,), reads=_PRQ_READS + ("reuse",))
@@ -222,7 +222,7 @@ class Checkpoints(Result):
 
 
 @experiment("sec62/checkpoints", result=Checkpoints, needs=(past, prq),
-            reads=_PRQ_READS + ("reuse", "past.checkpoints", "past.greedy_eval_episodes"))
+            reads=_PRQ_READS[1:] + ("reuse", "past.checkpoints", "past.greedy_eval_episodes"))
 def checkpoints(c, p: PastPolicies, runs: PRQRuns) -> Checkpoints:
     """Fig. 5's squares.  The first k episodes of a run do not depend on K, so a run of k
     episodes with the seeds of :func:`prq`'s L3 runs has the Q those runs had at episode k

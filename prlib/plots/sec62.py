@@ -32,7 +32,8 @@ def _legend_below(fig, ax, ncol=2):
 def fig4_prq_libraries(curves: dict, window: int = 50, title: str | None = None, windows: bool = True,
                        name: str | None = None):
     """Fig. 4: gain per episode of PRQ-Learning on Ω.  ``curves`` maps a key to
-    (gains runs x K, label, colour, line style); each run's gains are smoothed by a trailing
+    (gains runs x K, label, colour, line style) (:func:`library_curves`); ``title`` heads the
+    title's statistics.  Each run's gains are smoothed by a trailing
     mean of ``window`` episodes, the line is the mean over runs, the band ±1 std (or the
     95 % CI, :func:`prlib.plots.set_band`).  Dashed: the paper's 0.1 and 0.25 (claim C6);
     with ``windows``, the episodes C6 reads are shaded."""
@@ -55,8 +56,8 @@ def fig4_prq_libraries(curves: dict, window: int = 50, title: str | None = None,
     ax.set_xlim(0, K)
     ax.set_ylim(bottom=0)
     runs = g.shape[0]
-    ax.set_title(title or f"PRQ-Learning on Ω: mean {_spread()} over {runs} runs "
-                          f"(moving average of {window} episodes)", fontsize=10)
+    ax.set_title(f"{title or 'PRQ-Learning on Ω'}: mean {_spread()} over {runs} runs "
+                 f"(moving average of {window} episodes)", fontsize=10)
     _legend_below(fig, ax)
     fig.tight_layout()
     return save(fig, name)
