@@ -41,7 +41,7 @@ def run_name(cfg) -> str:
 def output_for(cfg, output: str | os.PathLike = "") -> Path:
     """Choose, and remember for this process, the folder of figures and claims.
 
-    ``output`` given: that folder, refused if it is the committed ``figures/``
+    ``output`` given: that folder (relative to the checkout), refused if it is the committed ``figures/``
     and ``cfg`` is not the paper's.  Else ``$PRLIB_OUTPUT`` if set, else
     ``figures/`` for the paper's configuration and ``build/<run_name>/figures``
     for any other.
@@ -49,7 +49,8 @@ def output_for(cfg, output: str | os.PathLike = "") -> Path:
     from .config import PAPER, ConfigError
 
     if output:
-        out = Path(output).resolve()
+        out = Path(output)
+        out = (out if out.is_absolute() else ROOT / out).resolve()
         if out == FIGURES.resolve() and cfg != PAPER:
             raise ConfigError(f"output: {out} holds the committed figures; only the paper's "
                               "configuration (params/paper.yaml) may write there")

@@ -92,7 +92,10 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     nb_out.mkdir(parents=True, exist_ok=True)
     os.environ["PAPERMILL_EXECUTION"] = "1"  # no tqdm bars inside the notebooks
     show_progress = os.environ.get("CI", "").lower() not in ("1", "true") and sys.stderr.isatty()
-    params = {**overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.is_relative_to(ROOT) else str(figs)}
+    # The paper's run injects nothing: its notebooks choose figures/ themselves, and the
+    # committed notebooks keep no injected cell that would point nbval's reruns there.
+    params = {} if base is None else {
+        **overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.is_relative_to(ROOT) else str(figs)}
     timings = {}
     t_all = time.perf_counter()
     for nb in notebooks():

@@ -153,3 +153,10 @@ def test_every_stream_of_a_smoke_reproduction_is_distinct(tmp_path, monkeypatch)
             e(cfg)
     dup = sorted({n for n in names if names.count(n) > 1})
     assert names and not dup, dup[:5]
+
+
+def test_the_root_seed_is_in_every_key():
+    """Every stream derives from the root seed: another seed is another result."""
+    other = config.from_flat({"seed": 7})
+    for e in all_experiments():
+        assert e.digest(other) != e.digest(PAPER), e.name

@@ -125,8 +125,9 @@ class Experiment:
     body: object
 
     def key(self, cfg) -> dict:
-        """The cache key: name, fields read, the keys of ``needs``, the modules' source."""
-        return {"experiment": self.name, "reads": cfg.pick(*self.reads),
+        """The cache key: name, root seed (of every stream), fields read, the keys of
+        ``needs``, the modules' source."""
+        return {"experiment": self.name, "seed": cfg.seed, "reads": cfg.pick(*self.reads),
                 "needs": {n.name: n.digest(cfg) for n in self.needs},
                 "code": source_hash(CORE + self.modules)}
 
