@@ -41,21 +41,21 @@ def run_name(cfg) -> str:
 def output_for(cfg, output: str | os.PathLike = "") -> Path:
     """Choose, and remember for this process, the folder of figures and claims.
 
-    ``output`` given: that folder (relative to the checkout), refused if it is the committed ``figures/``
-    and ``cfg`` is not the paper's.  Else ``$PRLIB_OUTPUT`` if set, else
-    ``figures/`` for the paper's configuration and ``build/<run_name>/figures``
-    for any other.
+    ``$PRLIB_OUTPUT`` if set (the tests' redirect); else ``output`` if given (relative
+    to the checkout), refused if it is the committed ``figures/`` and ``cfg`` is not
+    the paper's; else ``figures/`` for the paper's configuration and
+    ``build/<run_name>/figures`` for any other.
     """
     from .config import PAPER, ConfigError
 
-    if output:
+    if os.environ.get("PRLIB_OUTPUT"):  # the tests' redirect: wins over everything
+        out = Path(os.environ["PRLIB_OUTPUT"])
+    elif output:
         out = Path(output)
         out = (out if out.is_absolute() else ROOT / out).resolve()
         if out == FIGURES.resolve() and cfg != PAPER:
             raise ConfigError(f"output: {out} holds the committed figures; only the paper's "
                               "configuration (params/paper.yaml) may write there")
-    elif os.environ.get("PRLIB_OUTPUT"):
-        out = Path(os.environ["PRLIB_OUTPUT"])
     elif cfg == PAPER:
         out = FIGURES
     else:

@@ -22,7 +22,8 @@ def _cmd(out):
 
 
 def _env(cache):
-    return dict(os.environ, PRLIB_CACHE=str(cache), CI="true", PRLIB_PROGRESS="0")
+    env = {k: v for k, v in os.environ.items() if k != "PRLIB_OUTPUT"}  # --output decides
+    return dict(env, PRLIB_CACHE=str(cache), CI="true", PRLIB_PROGRESS="0")
 
 
 def _arrays(cache):
@@ -115,10 +116,10 @@ def test_output_rule():
     assert run_name(config.load(ROOT / "params" / "smoke.yaml")) == "smoke"
     assert run_name(config.PAPER.with_readings(wall="endpoint")) == "readings/wall=endpoint"
     assert run_name(config.from_flat({"runs": 3})).startswith("custom-")
-    with pytest.raises(config.ConfigError, match="only the paper's configuration"):
-        output_for(config.from_flat({"runs": 3}), FIGURES)
     env = os.environ.pop("PRLIB_OUTPUT", None)
     try:
+        with pytest.raises(config.ConfigError, match="only the paper's configuration"):
+            output_for(config.from_flat({"runs": 3}), FIGURES)
         assert output_for(config.PAPER) == FIGURES
         assert output_for(config.from_flat({"runs": 3})).is_relative_to(BUILD)
     finally:
