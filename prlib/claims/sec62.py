@@ -117,7 +117,7 @@ def c8(own, flipped, labels=("default", "w_omega=greedy"), checkpoints=None) -> 
         parts[lab], meas[lab] = _c8_parts(res)
     if checkpoints is not None:
         for lab, ck in zip(labels, checkpoints):
-            hit = np.nonzero(np.asarray(ck.episodes) == min(500, int(np.max(ck.episodes))))[0]
+            hit = np.nonzero(np.asarray(ck.episodes) == 500)[0]
             if len(hit):
                 meas[lab]["greedy_gain_500"] = spread(ck.gain[hit[0]])
     verdict, passed, note = judge(parts)
