@@ -439,3 +439,90 @@ def test_transition_model_is_a_deterministic_function_of_its_seed():
     assert np.array_equal(a, theory.transition_model(30, 4, CORRIDOR))
     assert not np.array_equal(a, theory.transition_model(30, 5, CORRIDOR))
     assert np.allclose(a.sum(axis=2), 1.0)
+
+
+# ----------------------------------------------------------------- the experiments of notebook 05
+TINY = dict(runs=2, n_tasks=8, episodes=100, deltas=[0.0, 0.25, 0.5], theory_deltas=[0.25, 0.5],
+            n_held_out=3, optimal_episodes=200, model_samples=10, replicate_pairs=5, confirm=20,
+            learn_runs=2, theory_eval_episodes=50)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    import os
+
+    from prlib import config, streams
+    from prlib.experiments import sec52_theory as x
+
+    old = os.environ.get("PRLIB_CACHE")
+    os.environ["PRLIB_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+    try:
+        cfg = config.from_flat(TINY)
+        with streams.recording() as names:
+            th = x.theorems(cfg)
+        out = {"cfg": cfg, "names": list(names), "th": th, "opt": x.optimal(cfg),
+               "M": x.reuse_matrix(cfg), "audit": x.audit(cfg), "held": x.held_out(cfg),
+               "run": x.plpr(cfg).select(TINY["theory_deltas"])}
+    finally:
+        if old is None:
+            os.environ.pop("PRLIB_CACHE")
+        else:
+            os.environ["PRLIB_CACHE"] = old
+    return out
+
+
+def test_every_estimate_of_notebook_05_draws_its_own_named_stream(tiny):
+    """The audit's re-estimates, the held-out runs and their re-estimates, W*'s evaluation
+    and the reuse-gain matrix each draw a stream of their own, drawn once."""
+    names = [n for n in tiny["names"] if n.startswith("sec52/")]
+    assert len(names) == len(set(names))
+    expected = {"sec52/optimal/held-out-tasks", "sec52/optimal/model", "sec52/optimal/evaluation",
+                "sec52/reuse-matrix/matrix", "sec52/reuse-matrix/replicate-pairs",
+                "sec52/reuse-matrix/replicate", "sec52/theorems/eta-exact"}
+    for d in ("0.25", "0.5"):
+        expected |= {f"sec52/audit/delta-{d}/{k}" for k in ("w-max-one", "w-max-learn", "w-pi")}
+        expected |= {f"sec52/held-out/delta-{d}/{k}" for k in ("prq", "w-max-one", "w-max-learn", "w-pi")}
+    assert set(names) == expected
+
+
+def test_held_out_tasks_are_new_room_cells():
+    from prlib.experiments.sec52_theory import held_out_tasks
+
+    known = task_distribution(50, seed=2013)
+    new = held_out_tasks(known, 15, 3)
+    cells = {t.goal for t in new}
+    assert len(cells) == 15 and not cells & {t.goal for t in known}
+    assert all(t.room >= 0 for t in new)
+    assert [t.goal for t in held_out_tasks(known, 15, 3)] == [t.goal for t in new]
+    with pytest.raises(ValueError, match=r"n_held_out: must be an integer in \[1, "):
+        held_out_tasks(known, 10 ** 6, 3)
+
+
+def test_the_audit_re_estimates_the_most_similar_members_learned_policy(tiny):
+    """At every PRQ-Learning execution the reference W_max belongs to the library member
+    (added before that position) whose optimal policy has the largest reuse gain there."""
+    run, M, a = tiny["run"], tiny["M"], tiny["audit"]
+    nd, ne, nt = run.added.shape
+    for d in range(nd):
+        for e in range(ne):
+            pos, tid = run.members(d, e)
+            assert a.member[d, e, 0] == -1 and np.isnan(a.W_max_learn[d, e, 0])
+            for t in range(1, nt):
+                lib = tid[pos < t]
+                j = run.order[e, t]
+                assert a.member[d, e, t] == lib[np.argmax(M.W[lib, j])]
+    assert np.isfinite(a.W_max_learn[:, :, 1:]).all() and np.isfinite(a.W_pi_se[:, :, 1:]).all()
+
+
+def test_the_theorems_result_is_consistent_with_its_inputs(tiny):
+    th, run, a, h, opt = tiny["th"], tiny["run"], tiny["audit"], tiny["held"], tiny["opt"]
+    # eta of position t >= 1 from PLPR's estimates and the audit's references (Eq. 7)
+    e = theory.proper_execution(run.W_max[0, 1, 3], a.W_max_learn[0, 1, 3], run.W_omega[0, 1, 3], a.W_pi[0, 1, 3])
+    assert th.eta[0, 1, 2] == pytest.approx(float(e))
+    # Eq. 8 with each held-out run's own eta, delta = 0.5
+    e3 = theory.proper_execution(h.W_max_hat[1], h.W_max_learn[1], h.W_pi_hat[1], h.W_pi[1])
+    W_star = opt.W[opt.n_tasks:][None, :]
+    assert np.allclose(th.bound[1], e3 * 0.5 * W_star, equal_nan=True)
+    assert np.array_equal(th.holds[1], np.where(np.isnan(e3), False, h.W_omega[1] > e3 * 0.5 * W_star))
+    assert th.eta_exact.shape == (200,) + th.eta.shape
+    assert th.basis_i.dtype == bool and th.similar_pairs.shape == (2, TINY["runs"])

@@ -1,15 +1,14 @@
 """Claims C14-C15 (Sec. 5.2, Theorems 1-3): the theorems' premises and conclusions, measured.
 
-The paper proves its theorems but never measures whether their premises hold
-in its own domain; these rules measure both, on the PLPR libraries of Sec. 6.3
-(:class:`prlib.experiments.sec52_theory.Theorems`), at each delta of
-``theory_deltas``.  "Confidence 1" and "symmetric" are read as within
-:data:`THEORY_TOL` (5 %), and a bound holds on a task distribution when it
-holds for at least 95 % of the runs; a violation of Definition 8 or of the
-symmetry counts only beyond ``z`` standard errors of the reuse gains.  A
-theorem whose premises hold at no delta is not tested by this domain: its
-verdict is "premises not met", with what its conclusion did anyway.  The
-thresholds were fixed from the paper's words before any result was seen.
+The paper proves its theorems but never measures whether their premises hold in
+its own domain; these rules measure both, on the PLPR libraries of Sec. 6.3, at
+each delta of `theory_deltas` (0.25, 0.5, 0.75).  "Confidence 1" and "symmetric"
+are read as within 5 %, and a bound holds on a task distribution when it holds
+for at least 95 % of the runs; a violation of Definition 8, or of the symmetry,
+counts only beyond `z` standard errors of the reuse gains (z = 2).  A theorem
+whose premises hold at no delta is not tested by this domain: its verdict is
+"premises not met", with what its conclusion did anyway.  The thresholds were
+fixed from the paper's words before any result was seen.
 """
 from __future__ import annotations
 
