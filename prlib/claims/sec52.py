@@ -300,7 +300,7 @@ def table_c14(th):
         t2 = v["theorem2"]["median"]
         rows.append({"δ": _d(d), "(i) properly executed": _pc(v["i"]["fraction_proper"]),
                      "(ii) one-way pairs": _pc(v["ii"]["one_way_fraction"]),
-                     "(iii) added, last 10": f"{v['iii']['added_last']:.1f}",
+                     f"(iii) added, last {LAST}": f"{v['iii']['added_last']:.1f}",
                      "δ-Basis-Library": _pc(v["result"]["basis_fraction"]),
                      "Def. 8 (i) / (ii)": f"{_pc(v['result']['condition_i_fraction'])} / "
                                           f"{_pc(v['result']['condition_ii_fraction'])}",
