@@ -173,7 +173,7 @@ def c14(th) -> dict:
         fails = [("(i)" if not v["i"]["holds"] else "") + (" (ii)" if not v["ii"]["holds"] else "")
                  for v in t1.values()]
         concl = [d for d, v in t1.items() if v["result"]["holds"]]
-        evidence = (f"the premises hold at no δ (failing: "
+        evidence = ("the premises hold at no δ (failing: "
                     + ", ".join(f"δ = {_d(d)} {f.strip()}" for d, f in zip(t1, fails))
                     + "); the conclusion "
                     + (f"held anyway at δ = {', '.join(_d(d) for d in concl)}" if concl else
@@ -304,7 +304,7 @@ def table_c14(th):
                      "δ-Basis-Library": _pc(v["result"]["basis_fraction"]),
                      "Def. 8 (i) / (ii)": f"{_pc(v['result']['condition_i_fraction'])} / "
                                           f"{_pc(v['result']['condition_ii_fraction'])}",
-                     "2ηδ-basis (median η)": (f"> 1" if t2["basis_fraction"] is None else
+                     "2ηδ-basis (median η)": ("> 1" if t2["basis_fraction"] is None else
                                               f"{_pc(t2['basis_fraction'])} at {t2['level']:.2f}")})
     df = pd.DataFrame(rows).set_index("δ")
     df.loc["paper"] = ["100 % (assumed)", "0 (assumed)", "∞ tasks (assumed)", "100 %", "100 %", "100 %"]
