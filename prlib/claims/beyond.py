@@ -1,5 +1,8 @@
-"""Findings B1-B6 (beyond the paper, notebook 07): PRQ-Learning against Generalized
-Policy Improvement (GPI) on PLPR's libraries, on new tasks.
+"""Findings B1-B6 (ours, notebook 07): GPI against PRQ-Learning on new tasks.
+
+Generalized Policy Improvement (GPI, :mod:`prlib.transfer`) and PRQ-Learning
+reuse PLPR's libraries (delta = 0.25 and 1) on new tasks, against
+epsilon-greedy from scratch.
 
 These are ours, not the paper's: their verdict is "finding", whichever method
 wins.  Every comparison reads :class:`prlib.experiments.beyond_gpi.GPIRun`.
@@ -109,8 +112,13 @@ def model_error(res) -> dict:
 
 # ------------------------------------------------------------------ the findings
 def b1(res) -> dict:
-    """B1: the model's predicted gain of each library policy on each new task against
-    its Monte Carlo gain in the engine (:func:`model_error`); also GPI's own policy's."""
+    """B1: for every (library policy, new task) pair, the gain the successor
+    representation predicts from the engine's random starts minus the policy's Monte
+    Carlo gain in the engine: the mean (bias), the RMS, the RMS left after the Monte
+    Carlo noise (sqrt(RMS^2 - mean SE^2)), the largest |error| and its goal, the pairs
+    beyond the stated error (:data:`prlib.transfer.MODEL_ERROR`) + 2 SE, and the
+    horizon's part (SR minus the H-move evaluation on the model); the same error for GPI's
+    own policies."""
     m = model_error(res)
     return claim("B1", m, "finding",
                  f"over {m['pairs']} (library policy, new task) pairs: bias {m['bias']:+.4f}, RMS error "
@@ -144,7 +152,10 @@ def zero_shot(res) -> dict:
 
 
 def b2(res) -> dict:
-    """B2: GPI zero-shot (:func:`zero_shot`) per library."""
+    """B2: per library, GPI's policy followed with no learning against the best single
+    library policy (the member of largest Monte Carlo gain, evaluated again on fresh
+    episodes), paired by execution; the (execution, task) pairs where GPI is below it by
+    more than 2 SE of the pair; GPI's share of the model's optimal policy's gain."""
     z = zero_shot(res)
     parts = [f"{k}: GPI {v['gpi']['mean']:.3f}, {v['gpi_minus_best']['direction']} the best single policy "
              f"{v['best_single']['mean']:.3f} (difference {v['gpi_minus_best']['diff']:+.3f}, SE "
@@ -186,7 +197,9 @@ def _compare_text(c: dict) -> str:
 
 
 def b3(res) -> dict:
-    """B3: the first episodes (:func:`compare` with ``early``)."""
+    """B3: per library, each run's mean gain over the first 100 episodes: GPI-guided
+    learning minus PRQ-Learning (paired by execution), GPI-guided learning minus
+    epsilon-greedy and PRQ-Learning minus epsilon-greedy (Welch)."""
     c = compare(res, "early")
     return claim("B3", c, "finding", _compare_text(c),
                  ours="; ".join(f"{k}: GPI {v['gpi-q0']['mean']:.3f} vs PRQ {v['prq']['mean']:.3f}"
@@ -195,7 +208,7 @@ def b3(res) -> dict:
 
 
 def b4(res) -> dict:
-    """B4: the end of learning (:func:`compare` with ``end``)."""
+    """B4: as B3, over the last K / 10 episodes."""
     c = compare(res, "end")
     return claim("B4", c, "finding", _compare_text(c),
                  ours="; ".join(f"{k}: GPI {v['gpi-q0']['mean']:.3f} vs PRQ {v['prq']['mean']:.3f}"
