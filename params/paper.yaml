@@ -57,3 +57,10 @@ confirm: 500             # episodes of a re-estimate with a one-episode theta
 learn_runs: 4            # K-episode runs per re-estimate of W_max
 theory_eval_episodes: 2000  # episodes of the greedy evaluation of a learned policy
 z: 2.0                   # a violation of Definition 8 counts beyond z standard errors
+# -- notebook 07 (beyond the paper: GPI on PLPR's libraries; all ours)
+gpi_deltas: [0.25, 1.0]  # the libraries of notebook 04 that are reused
+gpi_held_out: 20         # new tasks: room cells that are no goal of the 50
+gpi_screen_episodes: 500 # Monte Carlo episodes of each library policy on each new task
+gpi_eval_episodes: 2000  # episodes of each evaluation without learning
+gpi_early: 100           # the first episodes of a learning curve
+gpi_window: 50           # moving average of Fig. B2's curves, episodes

@@ -18,3 +18,6 @@ confirm: 50
 learn_runs: 2
 theory_eval_episodes: 100
 n_held_out: 3
+gpi_held_out: 3
+gpi_screen_episodes: 50
+gpi_eval_episodes: 100

@@ -238,6 +238,24 @@ class TheoryParams(_Section):
 
 
 @dataclass(frozen=True)
+class GPIParams(_Section):
+    """Notebook 07 (beyond the paper): Generalized Policy Improvement on PLPR's libraries (ours)."""
+
+    gpi_deltas: tuple = _f((0.25, 1.0), "deltas")
+    """The deltas of notebook 04 whose final libraries are reused (a subset of ``deltas``)."""
+    gpi_held_out: int = _f(20, "int", 1)
+    """New tasks: room cells that are no goal of the ``n_tasks`` tasks."""
+    gpi_screen_episodes: int = _f(500, "int", 2)
+    """Monte Carlo episodes of each library policy on each new task (model error, best policy)."""
+    gpi_eval_episodes: int = _f(2000, "int", 2)
+    """Episodes of each evaluation without learning (GPI's policy, the best library policy)."""
+    gpi_early: int = _f(100, "int", 1)
+    """"The first episodes" of a learning curve (issue 13: the first 100)."""
+    gpi_window: int = _f(50, "int", 1)
+    """Trailing moving average of Fig. B2's curves, in episodes."""
+
+
+@dataclass(frozen=True)
 class Config(_Section):
     """Every setting of a reproduction.  ``Config()`` is the paper's (params/paper.yaml)."""
 
@@ -257,12 +275,14 @@ class Config(_Section):
     past: PastParams = field(default_factory=PastParams)
     plpr: PLPRParams = field(default_factory=PLPRParams)
     theory: TheoryParams = field(default_factory=TheoryParams)
+    gpi: GPIParams = field(default_factory=GPIParams)
 
     def __post_init__(self):
         _validate(self)
-        bad = [d for d in self.theory.theory_deltas if d not in self.plpr.deltas]
-        if bad:
-            raise ValueError(f"theory_deltas: {bad[0]:g} is not one of deltas {list(self.plpr.deltas)}")
+        for name, sub in (("theory_deltas", self.theory.theory_deltas), ("gpi_deltas", self.gpi.gpi_deltas)):
+            bad = [d for d in sub if d not in self.plpr.deltas]
+            if bad:
+                raise ValueError(f"{name}: {bad[0]:g} is not one of deltas {list(self.plpr.deltas)}")
 
     def flat(self) -> dict:
         """The flat ``key: value`` form of params files (lists for tuples)."""

@@ -374,7 +374,7 @@ def prq_runs(seeds, goals, wall, free_cells, library, lib_size, tau0, dtau,
 # --- array-state interface for Python callers (tests, theory): ``rng`` is a
 # one-element uint64 array holding the state, advanced in place.
 
-@njit
+@njit(cache=True)
 def move(wall, x, y, a, wall_rule, rng):
     """:func:`_move` from Python: returns the new position (x, y)."""
     rng[0], nx, ny = _move(wall, x, y, a, wall_rule, rng[0])
@@ -408,7 +408,7 @@ def start_state(free_cells, goal, rng):
     return s
 
 
-@njit
+@njit(cache=True)
 def start_position(free_cells, goal, ncols, rng):
     """An episode's start from Python, drawn exactly as :func:`_episode` draws it:
     a uniform free cell other than the goal, a uniform position inside it.

@@ -13,7 +13,7 @@ on the same libraries is paired by execution (the SE of the per-execution
 differences); against epsilon-greedy it is Welch's.  A difference is called
 "above" or "below" beyond :data:`prlib.claims.rules.Z` standard errors, else
 "indistinguishable".  The windows were fixed before any result was seen: the
-first :data:`~prlib.experiments.beyond_gpi.GPI_EARLY` episodes (the issue's
+first ``gpi_early`` episodes (the issue's
 "first 100"), the last K / 10 (every claim's "end"), and all K.
 """
 from __future__ import annotations

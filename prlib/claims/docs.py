@@ -72,7 +72,7 @@ def render() -> str:
                 section, figure, words, paper = CLAIMS[cid]
             else:
                 (section, figure, words), paper = FINDINGS[cid], "—"
-            parts.append(f"### {cid} · {figure} ({section})\n")
+            parts.append(f'<a id="{cid.lower()}"></a>\n\n### {cid} · {figure} ({section})\n')
             parts.append(f"**The claim.** {words}  \n**The paper's value.** {paper}  \n"
                          f"**Checked in** `notebooks/{nb}.ipynb`, by `prlib.claims.{mod_name}.{fn.__name__}`.\n")
             parts.append("**The rule.** " + _rule(fn) + "\n")

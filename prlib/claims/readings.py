@@ -72,3 +72,43 @@ def r1(matrix: dict) -> dict:
                  f"mean |log(ours / paper)| over {rows[best]['n']} point values: "
                  + ", ".join(f"{k} {rows[k]['mean']:.2f}" for k in ranked)
                  + f"; closest: {best} (default {default:.2f}).", ours=best)
+
+
+def verdict_table(matrix: dict):
+    """Claims x reading sets: each cell the verdict, with ✓ where the rule holds under
+    that reading set alone."""
+    import pandas as pd
+
+    short = {"reproduced": "reproduced", "not reproduced": "not reproduced",
+             "reproduced under another reading": "another reading", "premises not met": "premises not met"}
+    cols = {}
+    for e in matrix["readings"]:
+        cols[e["name"]] = {c["id"]: short.get(c["verdict"], c["verdict"]) + (" ✓" if c.get("holds") else "")
+                           for c in e["claims"] if not c["id"].startswith(("B", "R"))}
+    return pd.DataFrame(cols)
+
+
+def numbers_table(matrix: dict):
+    """The key numbers (mean ± standard error over runs or executions) under every
+    reading set, beside the paper's value where it gives one."""
+    import pandas as pd
+
+    rows = []
+    for key, (value, words) in PAPER.items():
+        row = {"number": key, "paper": words}
+        for e in matrix["readings"]:
+            v = e["numbers"].get(key)
+            row[e["name"]] = "" if v is None else (f"{v['mean']:.3f} ± {v['se']:.3f}" if abs(v["mean"]) < 5
+                                                  else f"{v['mean']:.1f} ± {v['se']:.1f}")
+        rows.append(row)
+    return pd.DataFrame(rows).set_index("number")
+
+
+def distance_table(matrix: dict):
+    """|log(ours / paper)| of every point value under every reading set, and their mean."""
+    import pandas as pd
+
+    d = {e["name"]: distance(e["numbers"]) for e in matrix["readings"]}
+    t = pd.DataFrame({k: v["per_number"] for k, v in d.items()}).round(3)
+    t.loc["mean"] = [round(v["mean"], 3) for v in d.values()]
+    return t

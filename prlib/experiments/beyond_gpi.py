@@ -2,8 +2,8 @@
 Improvement (GPI, :mod:`prlib.transfer`) on PLPR's own libraries.
 
 The libraries are the final ones of notebook 04's PLPR runs
-(:func:`prlib.experiments.sec63_plpr.plpr`) at each delta of :data:`GPI_DELTAS`,
-one per execution.  The new tasks are :data:`GPI_HELD_OUT` room cells that are
+(:func:`prlib.experiments.sec63_plpr.plpr`) at each delta of ``gpi_deltas``,
+one per execution.  The new tasks are ``gpi_held_out`` room cells that are
 no goal of the 50 tasks (:func:`held_out`, stream ``held-out``).  Each
 (library, new task) pair is one run of every method, ``K`` episodes of at most
 ``H`` actions:
@@ -36,24 +36,6 @@ from ..transfer import gpi_learning, library_values, predicted_gain
 from .base import Result, experiment
 from .sec63_plpr import plpr
 
-# ---------------------------------------------------------------------------------
-# Settings of notebook 07 that are not (yet) fields of prlib.config.  TO MOVE into a
-# config section (proposed: GPIParams, flat keys as named here in lower case); until
-# then they are part of this module's source, hence of its cache key.
-#: The deltas of notebook 04 whose final libraries are reused (must be among ``deltas``).
-GPI_DELTAS = (0.25, 1.0)
-#: New tasks: room cells that are no goal of the ``n_tasks`` tasks.
-GPI_HELD_OUT = 20
-#: Monte Carlo episodes of each library policy on each new task (model error, best policy).
-GPI_SCREEN_EPISODES = 500
-#: Episodes of each zero-shot evaluation (GPI's policy, the best library policy, the optimum).
-GPI_EVAL_EPISODES = 2000
-#: "The first episodes" of a learning curve.
-GPI_EARLY = 100
-#: Trailing moving average of the learning curves in the figure, in episodes.
-GPI_WINDOW = 50
-# ---------------------------------------------------------------------------------
-
 #: The learning methods that reuse a library, in the order of :attr:`GPIRun.methods`.
 METHODS = ("gpi-q0", "gpi-reuse", "prq")
 
@@ -85,7 +67,7 @@ class GPIRun(Result):
     ``pair_d``, ``pair_e``, ``pair_h``, ``pair_member`` (index in the library),
     ``pair_pred`` (the successor representation's predicted gain), ``pair_pred_h``
     (the model's, with the horizon H; the first execution's libraries only, NaN elsewhere), ``pair_mc``, ``pair_se`` (Monte Carlo in the
-    engine, ``GPI_SCREEN_EPISODES`` episodes).
+    engine, ``gpi_screen_episodes`` episodes).
 
     Zero-shot, [d, e, h]: ``best_member`` (the library policy of largest Monte Carlo
     gain) and ``best_gain``/``best_se`` (its fresh evaluation), ``gpi_gain``/
@@ -95,7 +77,7 @@ class GPIRun(Result):
 
     Learning: ``methods`` (:data:`METHODS`), ``curve[m, d, e, k]`` the gain of
     episode k averaged over the new tasks, ``early``/``end``/``whole[m, d, e, h]``
-    each run's mean gain over the first ``GPI_EARLY`` episodes, the last K / 10
+    each run's mean gain over the first ``gpi_early`` episodes, the last K / 10
     and all K; ``scratch_curve[r, k]``, ``scratch_early``/``end``/``whole[r, h]``
     the same for epsilon-greedy (run r of each task).  ``sizes[d, e]``: library sizes.
     """
@@ -159,7 +141,9 @@ def _mean_se(g: np.ndarray):
 
 
 @experiment("beyond/gpi", result=GPIRun, needs=(plpr,), modules=("transfer", "theory"),
-            reads=("q", "exploration", "reuse.psi", "prq", "readings", "theory.model_samples"))
+            reads=("q", "exploration", "reuse.psi", "prq", "readings", "theory.model_samples",
+                   "gpi.gpi_deltas", "gpi.gpi_held_out", "gpi.gpi_screen_episodes",
+                   "gpi.gpi_eval_episodes", "gpi.gpi_early"))
 def gpi_run(c, run) -> GPIRun:
     """Notebook 07: GPI and PRQ-Learning on new tasks with PLPR's final libraries."""
     from ..theory import transition_model, value_iteration
@@ -168,16 +152,16 @@ def gpi_run(c, run) -> GPIRun:
     S, A = dom.n_states, dom.n_actions
     q, rd = c.q, c.readings
     K = q.episodes
-    deltas = np.array(GPI_DELTAS, float)
+    deltas = np.array(c.gpi.gpi_deltas, float)
     dix = [run.index(d) for d in deltas]
     nd, ne = len(deltas), run.order.shape[0]
-    held = held_out(run.goals, GPI_HELD_OUT, c.seed("held-out"), dom)
+    held = held_out(run.goals, c.gpi.gpi_held_out, c.seed("held-out"), dom)
     hs = held[:, 1] * dom.width + held[:, 0]
     nh = len(hs)
     P = transition_model(c.theory.model_samples, c.seed("model"), dom, rd)
 
     _, opt = value_iteration(P, hs, q.gamma, rd)
-    opt_gain, opt_se = _mean_se(evaluate(opt, hs, c.seeds("optimal", nh), GPI_EVAL_EPISODES,
+    opt_gain, opt_se = _mean_se(evaluate(opt, hs, c.seeds("optimal", nh), c.gpi.gpi_eval_episodes,
                                          q, rd, dom))
 
     sizes = np.zeros((nd, ne), np.int64)
@@ -211,7 +195,7 @@ def gpi_run(c, run) -> GPIRun:
         k = pairs["d"] == i
         mc[k], mc_se[k] = _mean_se(evaluate(pairs["policy"][k], hs[pairs["h"][k]],
                                             c.seeds(f"delta-{delta:g}/screen", int(k.sum())),
-                                            GPI_SCREEN_EPISODES, q, rd, dom))
+                                            c.gpi.gpi_screen_episodes, q, rd, dom))
     best = np.zeros((nd, ne, nh), np.int64)
     for i in range(nd):
         for e in range(ne):
@@ -226,11 +210,11 @@ def gpi_run(c, run) -> GPIRun:
     free = dom.free_states
     for i, (d, delta) in enumerate(zip(dix, deltas)):
         g, s = _mean_se(evaluate(pol_gpi[i].reshape(-1, S), goal_runs,
-                                 c.seeds(f"delta-{delta:g}/gpi", ne * nh), GPI_EVAL_EPISODES, q, rd, dom))
+                                 c.seeds(f"delta-{delta:g}/gpi", ne * nh), c.gpi.gpi_eval_episodes, q, rd, dom))
         gpi_gain[i], gpi_se[i] = g.reshape(ne, nh), s.reshape(ne, nh)
         bp = np.stack([run.library(d, e).policies[best[i, e]] for e in range(ne)])  # e x h x S
         g, s = _mean_se(evaluate(bp.reshape(-1, S), goal_runs,
-                                 c.seeds(f"delta-{delta:g}/best", ne * nh), GPI_EVAL_EPISODES, q, rd, dom))
+                                 c.seeds(f"delta-{delta:g}/best", ne * nh), c.gpi.gpi_eval_episodes, q, rd, dom))
         best_gain[i], best_se[i] = g.reshape(ne, nh), s.reshape(ne, nh)
         same[i] = (bp[..., free] == pol_gpi[i][..., free]).mean(axis=-1)
 
@@ -245,7 +229,7 @@ def gpi_run(c, run) -> GPIRun:
     def keep(m, i, gains):
         g = gains.reshape(ne, nh, K)
         curve[m, i] = g.mean(axis=1)
-        early[m, i], end[m, i], whole[m, i] = (g[..., :GPI_EARLY].mean(-1), g[..., tail].mean(-1),
+        early[m, i], end[m, i], whole[m, i] = (g[..., :c.gpi.gpi_early].mean(-1), g[..., tail].mean(-1),
                                                g.mean(-1))
 
     for i, (d, delta) in enumerate(zip(dix, deltas)):
@@ -262,5 +246,5 @@ def gpi_run(c, run) -> GPIRun:
     return GPIRun(deltas, held, sizes, pairs["d"], pairs["e"], pairs["h"], pairs["member"],
                   pairs["pred"], pairs["pred_h"], mc, mc_se, best, best_gain, best_se,
                   gpi_gain, gpi_se, gpi_pred, same, opt_gain, opt_se, np.array(METHODS),
-                  curve, early, end, whole, g.mean(axis=1), g[..., :GPI_EARLY].mean(-1),
+                  curve, early, end, whole, g.mean(axis=1), g[..., :c.gpi.gpi_early].mean(-1),
                   g[..., tail].mean(-1), g.mean(-1))
