@@ -77,11 +77,48 @@ def _relative_paths(path: Path, source: Path, target: Path) -> None:
     nbformat.write(nb, path)
 
 
-def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
-    """Execute the notebooks under ``cfg``; returns the merged claims."""
+#: Notebooks run in two lanes at once, each in order: a lane's notebooks read only
+#: experiments of their own lane (notebook 03 reads 01's, 05 and 07 read 04's), so no
+#: experiment is computed twice, and one lane's start-up and plotting overlap the other's
+#: kernels.  Results do not depend on it: every run has its own stream.
+LANES = (("01", "02", "03", "06"), ("04", "05", "07"))
+
+
+def _execute(nb: Path, target: Path, params: dict, label: str) -> float:
+    """Execute one notebook into ``target`` (a temporary file, then renamed); its seconds."""
     import papermill as pm
 
-    from .claims import merge, sections_dir
+    from .claims import sections_dir
+
+    # A section left by an earlier run must not outlive a failure of this one.
+    (sections_dir() / f"{nb.name[:2]}.json").unlink(missing_ok=True)
+    print(f"[reproduce{label}] {nb.name} ...", flush=True)
+    t0 = time.perf_counter()
+    tmp = target.with_name(f".{target.stem}.running.ipynb")
+    try:
+        pm.execute_notebook(str(nb), str(tmp), parameters=params, kernel_name="python3",
+                            cwd=str(ROOT), progress_bar=False, log_output=False)
+        _relative_paths(tmp, nb, target)
+        os.replace(tmp, target)  # the executed notebook replaces the old one whole
+    finally:
+        tmp.unlink(missing_ok=True)
+    dt = time.perf_counter() - t0
+    print(f"[reproduce{label}] {nb.name}: {dt:.1f} s", flush=True)
+    return dt
+
+
+def _lane(nbs: list, nb_out: Path, params: dict, label: str, figs: Path) -> dict:
+    from .paths import _OUTPUT
+
+    _OUTPUT[:] = [figs]  # a lane may run in a fresh thread of this process: same output
+    return {nb.stem: round(_execute(nb, nb_out / nb.name, params, label), 2) for nb in nbs}
+
+
+def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
+    """Execute the notebooks under ``cfg`` (in :data:`LANES`); returns the merged claims."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from .claims import merge
     from .paths import output_for
     from .results import save_json
 
@@ -91,31 +128,19 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     nb_out = NOTEBOOKS if base is None else base / "notebooks"
     nb_out.mkdir(parents=True, exist_ok=True)
     os.environ["PAPERMILL_EXECUTION"] = "1"  # no tqdm bars inside the notebooks
-    show_progress = os.environ.get("CI", "").lower() not in ("1", "true") and sys.stderr.isatty()
     # The paper's run injects nothing: its notebooks choose figures/ themselves, and the
     # committed notebooks keep no injected cell that would point nbval's reruns there.
     params = {} if base is None else {
         **overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.is_relative_to(ROOT) else str(figs)}
-    timings = {}
+    chosen = [nb for nb in notebooks() if not only or any(nb.name.startswith(o) for o in only)]
+    lanes = [[nb for nb in chosen if nb.name[:2] in lane] for lane in LANES]
+    lanes[0] += [nb for nb in chosen if not any(nb.name[:2] in lane for lane in LANES)]
+    lanes = [lane for lane in lanes if lane]
     t_all = time.perf_counter()
-    for nb in notebooks():
-        if only and not any(nb.name.startswith(o) for o in only):
-            continue
-        target = nb_out / nb.name
-        # A section left by an earlier run must not outlive a failure of this one.
-        (sections_dir() / f"{nb.name[:2]}.json").unlink(missing_ok=True)
-        print(f"[reproduce{label}] {nb.name} ...", flush=True)
-        t0 = time.perf_counter()
-        tmp = target.with_name(f".{target.stem}.running.ipynb")
-        try:
-            pm.execute_notebook(str(nb), str(tmp), parameters=params, kernel_name="python3",
-                                cwd=str(ROOT), progress_bar=show_progress, log_output=False)
-            _relative_paths(tmp, nb, target)
-            os.replace(tmp, target)  # the executed notebook replaces the old one whole
-        finally:
-            tmp.unlink(missing_ok=True)
-        timings[nb.stem] = round(time.perf_counter() - t0, 2)
-        print(f"[reproduce{label}] {nb.name}: {timings[nb.stem]:.1f} s", flush=True)
+    with ThreadPoolExecutor(max_workers=len(lanes)) as pool:  # each notebook is its own kernel process
+        done = [pool.submit(_lane, lane, nb_out, params, label, figs) for lane in lanes]
+        timings = {k: v for f in done for k, v in f.result().items()}
+    timings = {nb.stem: timings[nb.stem] for nb in chosen}
     timings["total"] = round(time.perf_counter() - t_all, 2)
     records = merge()
     if not only:

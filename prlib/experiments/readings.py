@@ -29,8 +29,8 @@ READING_SETS = (
     ("eq4=argmax", {"eq4": "argmax"}, "Eq. 4 read as an arg max"),
     ("first_task=1-greedy", {"first_task": "1-greedy"}, "PLPR's first task learned fully greedily"),
     ("wall=endpoint+gain=h", {"wall": "endpoint", "gain": "h"},
-     "both dynamics readings that lower the gains, together: the combination the single "
-     "readings point to as the closest to the paper's numbers"),
+     "the two readings of the dynamics, each of which alone brings the numbers closer to the "
+     "paper's (finding R1), together: do they add up?"),
 )
 
 #: The notebooks run under every reading set (07 holds findings of ours, not the paper's claims).
