@@ -12,7 +12,7 @@ import numba
 import numpy as np
 import pytest
 
-from prlib import exploration, kernels
+from prlib import kernels
 from prlib.config import ExplorationParams, QParams
 from prlib.domain import OFFICE, Domain, Task, task
 from prlib.exploration import STRATEGY_NAMES, Strategy, learn, q_learning, strategy, threads

@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results import smooth
-from . import BAND, STRATEGY_COLORS, band, save
+from .style import BAND, STRATEGY_COLORS, band, save
 
 #: One colour per method (Okabe-Ito), the same in both figures.
 METHOD_COLORS = {"gpi-q0": "#D55E00", "gpi-reuse": "#E69F00", "prq": "#0072B2",

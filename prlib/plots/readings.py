@@ -6,7 +6,7 @@ import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.patches import Patch
 
-from . import save
+from .style import save
 
 #: One colour per verdict, the same wherever verdicts are drawn.
 VERDICT_COLORS = {"reproduced": "#1b9e77", "reproduced under another reading": "#a6d96a",

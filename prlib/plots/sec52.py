@@ -9,7 +9,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import save
+from .style import save
 
 #: One colour per delta of Figs. 11 and 12 (Okabe-Ito blue, vermilion, bluish green).
 DELTA_COLORS = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00")

@@ -4,7 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import BAND, STRATEGY_COLORS, band, draw_map, paper_line, save
+from .style import BAND, STRATEGY_COLORS, band, draw_map, paper_line, save
 
 #: Display names of the strategies of Fig. 2, in the paper's words.
 FIG2_LABELS = {"random": "random", "1-greedy": "1-greedy (fully greedy)",

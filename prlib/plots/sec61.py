@@ -4,7 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import save
+from .style import save
 
 #: The three sources of a pi-reuse action (Fig. 3), in the paper's words, and their colours.
 FIG3_LABELS = {"past": "past policy, ψ_h", "new": "new policy (greedy), (1 − ψ_h)²",

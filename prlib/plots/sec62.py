@@ -4,7 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import BAND, PAPER_STYLE, STRATEGY_COLORS, band, save
+from .style import BAND, PAPER_STYLE, STRATEGY_COLORS, band, save
 
 #: One clearly distinct colour per library (1-greedy keeps Fig. 2's).
 LIBRARY_COLORS = {"L1": "#E69F00", "L2": "#009E73", "L3": "#D55E00",

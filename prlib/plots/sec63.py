@@ -4,7 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from . import BAND, STRATEGY_COLORS, band, draw_map, paper_line, save
+from .style import BAND, STRATEGY_COLORS, band, draw_map, paper_line, save
 
 #: One clearly distinct colour per delta (none of them a colour of STRATEGY_COLORS).
 DELTA_COLORS = {0.0: "#D55E00", 0.25: "#332288", 0.5: "#44AA99", 0.75: "#DDAA33", 1.0: "#AA4499"}
