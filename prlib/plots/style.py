@@ -19,10 +19,17 @@ sns.set_theme(context="notebook", style="whitegrid", palette="colorblind")
 
 
 def save(fig, name: str | None):
-    """Save ``fig`` as ``figures/<name>`` (PNG, fixed dpi, no timestamp metadata)."""
+    """Save ``fig`` as ``<figures>/<name>`` (PNG, fixed dpi, no timestamp metadata),
+    atomically: a killed run leaves the old file or the new one, never half of one."""
     if name:
-        fig.savefig(figure_path(name), dpi=120, bbox_inches="tight",
-                    metadata={"Software": None})
+        path = figure_path(name)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{path.name}.tmp")
+        try:
+            fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight", metadata={"Software": None})
+            os.replace(tmp, path)
+        finally:
+            tmp.unlink(missing_ok=True)
     return fig
 
 
