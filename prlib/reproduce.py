@@ -27,6 +27,7 @@ TABLE_START, TABLE_END = "<!-- claims:start -->", "<!-- claims:end -->"
 #: Runs whose claims (and these figures) are also committed, under figures/<name>/.
 PUBLISH = {"repetitions100": ("fig02_exploration_baselines.png", "fig05_reuse_gain_and_probabilities.png",
                               "fig07_library_size.png", "fig09_plpr_gain.png")}
+PUBLISH_TITLES = {"repetitions100": "100 repetitions"}
 
 
 def notebooks() -> list[Path]:
@@ -61,7 +62,8 @@ def published_column() -> dict:
     for name in PUBLISH:
         f = FIGURES / name / "claims.json"
         if f.exists():
-            out[f"verdict at {name}"] = {r["id"]: r["verdict"] for r in json.loads(f.read_text())}
+            out[f"verdict, {PUBLISH_TITLES.get(name, name)}"] = {r["id"]: r["verdict"]
+                                                               for r in json.loads(f.read_text())}
     return out
 
 
