@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from prlib import streams
-from prlib.config import Config, PLPRParams, QParams, Readings, ReuseParams, TheoryParams
+from prlib.config import Config, GPIParams, PLPRParams, QParams, Readings, ReuseParams, TheoryParams
 from prlib.domain import OFFICE, Domain, Task, task, task_distribution
 from prlib.exploration import learn, strategy, threads
 from prlib.experiments import sec63_plpr as exp
@@ -254,7 +254,7 @@ def test_learn_refuses_non_integer_library_actions():
 def tiny(deltas=(0.0, 0.25, 1.0), **readings) -> Config:
     """Sec. 6.3 at a tiny scale: 2 executions of 5 tasks, 60 episodes each."""
     cfg = Config(runs=2, q=Q60, plpr=PLPRParams(n_tasks=5, deltas=deltas),
-                 theory=TheoryParams(theory_deltas=deltas[-1:]))
+                 theory=TheoryParams(theory_deltas=deltas[-1:]), gpi=GPIParams(gpi_deltas=deltas[-1:]))
     return cfg.with_readings(**readings) if readings else cfg
 
 

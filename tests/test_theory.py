@@ -443,6 +443,7 @@ def test_transition_model_is_a_deterministic_function_of_its_seed():
 
 # ----------------------------------------------------------------- the experiments of notebook 05
 TINY = dict(runs=2, n_tasks=8, episodes=100, deltas=[0.0, 0.25, 0.5], theory_deltas=[0.25, 0.5],
+            gpi_deltas=[0.25],
             n_held_out=3, optimal_episodes=200, model_samples=10, replicate_pairs=5, confirm=20,
             learn_runs=2, theory_eval_episodes=50)
 
