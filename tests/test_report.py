@@ -1,0 +1,17 @@
+"""make report: the executed notebooks as static HTML, every figure in its gallery."""
+from prlib import report
+from prlib.paths import FIGURES, ROOT
+
+
+def test_report_shows_every_figure_and_links_every_notebook(tmp_path):
+    index = report.build(tmp_path / "report")
+    html = index.read_text()
+    figures = sorted(p.relative_to(FIGURES).as_posix() for p in FIGURES.rglob("*.png"))
+    assert figures, "no committed figures to show"
+    for f in figures:
+        assert f"src='figures/{f}'" in html, f
+        assert (tmp_path / "report" / "figures" / f).read_bytes() == (FIGURES / f).read_bytes()
+    for nb in sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb")):
+        assert f"href='{nb.stem}.html'" in html and (tmp_path / "report" / f"{nb.stem}.html").exists()
+    assert "<th>the paper</th><th>ours</th><th>verdict</th>" in html
+    assert "premises not met" in html  # the claims table is there, with its verdicts
