@@ -42,6 +42,19 @@ EPS0, DEPS = 0.0, 0.0005
 TARGET = 20e6  # steps/s on one core (issue 2)
 
 
+# ------------------------------------------------------------------ timing
+def round_robin(rows: dict, repeat: int) -> dict:
+    """Best steps/s of every ``row() -> (steps, seconds)``, timing all rows
+    once per round for ``repeat`` rounds, so a change of load on the shared
+    machine hits every row alike and the ratios stay comparable."""
+    best = dict.fromkeys(rows, 0.0)
+    for _ in range(repeat):
+        for key, row in rows.items():
+            steps, sec = row()
+            best[key] = max(best[key], steps / sec)
+    return best
+
+
 # ------------------------------------------------------------------ the engine
 def engine(n_threads: int, runs: int = RUNS, episodes: int = EPISODES,
            wall_rule: int = kernels.PATH) -> tuple[int, float]:

@@ -33,6 +33,8 @@ from prlib import kernels
 from prlib.config import QParams
 from prlib.domain import OFFICE, task
 from prlib.exploration import Strategy, learn, threads
+
+from bench_engine import round_robin  # benchmarks/ is sys.path[0] when run as a script
 from prlib.results import run_seeds
 
 GOAL, SEED = "omega", 2013
@@ -107,12 +109,7 @@ def measure(steps: int = 200_000, repeat: int = 3) -> dict:
             "engine Q-learning (1 thread)": lambda: engine_row()}
     env_row(1000)
     engine_row(1, 10)  # warm-up (compiles; the kernels' cache makes it quick)
-    best = dict.fromkeys(rows, 0.0)
-    for _ in range(repeat):
-        for key, row in rows.items():
-            n, dt = row()
-            best[key] = max(best[key], n / dt)
-    return best
+    return round_robin(rows, repeat)
 
 
 def main(argv=None):

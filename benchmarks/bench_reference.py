@@ -88,18 +88,6 @@ class Workload:
 
 
 # ---------------------------------------------------------------- timing
-def round_robin(rows: dict, repeat: int) -> dict:
-    """Best steps/s of every ``row() -> (steps, seconds)``, timing all rows
-    once per round for ``repeat`` rounds, so a change of load on the shared
-    machine hits every row alike and the ratios stay comparable."""
-    best = dict.fromkeys(rows, 0.0)
-    for _ in range(repeat):
-        for key, row in rows.items():
-            steps, sec = row()
-            best[key] = max(best[key], steps / sec)
-    return best
-
-
 def _timed(fn):
     t0 = time.perf_counter()
     res = fn()
@@ -240,7 +228,7 @@ def measure(w: Workload, repeat: int, python_episodes: int = 300) -> dict:
         rows["c"] = lambda: c_egreedy(exe, w)
     out = {"workload": asdict(w), "repeat": repeat, "threads": [1, two], "engine": {},
            "load": [os.getloadavg()[0]], "python_episodes": python_episodes, "c_build": how}
-    best = round_robin(rows, repeat)
+    best = be.round_robin(rows, repeat)
     for name in kernels:
         out["engine"][name] = {t: best[(name, t)] for t in (1, two)}
     out["python"], out["c"] = best["python"], best.get("c")

@@ -196,24 +196,24 @@ def _compare_text(c: dict) -> str:
     return f"ε-greedy from scratch {c['egreedy']['mean']:.3f}. " + "; ".join(parts) + "."
 
 
+def _window_finding(cid: str, res, window: str) -> dict:
+    c = compare(res, window)
+    return claim(cid, c, "finding", _compare_text(c),
+                 ours="; ".join(f"{k}: GPI {v['gpi-q0']['mean']:.3f} vs PRQ {v['prq']['mean']:.3f}"
+                                for k, v in c.items() if k != "egreedy")
+                 + f"; ε-greedy {c['egreedy']['mean']:.3f}")
+
+
 def b3(res) -> dict:
     """B3: per library, each run's mean gain over the first 100 episodes: GPI-guided
     learning minus PRQ-Learning (paired by execution), GPI-guided learning minus
     epsilon-greedy and PRQ-Learning minus epsilon-greedy (Welch)."""
-    c = compare(res, "early")
-    return claim("B3", c, "finding", _compare_text(c),
-                 ours="; ".join(f"{k}: GPI {v['gpi-q0']['mean']:.3f} vs PRQ {v['prq']['mean']:.3f}"
-                                for k, v in c.items() if k != "egreedy")
-                 + f"; ε-greedy {c['egreedy']['mean']:.3f}")
+    return _window_finding("B3", res, "early")
 
 
 def b4(res) -> dict:
     """B4: as B3, over the last K / 10 episodes."""
-    c = compare(res, "end")
-    return claim("B4", c, "finding", _compare_text(c),
-                 ours="; ".join(f"{k}: GPI {v['gpi-q0']['mean']:.3f} vs PRQ {v['prq']['mean']:.3f}"
-                                for k, v in c.items() if k != "egreedy")
-                 + f"; ε-greedy {c['egreedy']['mean']:.3f}")
+    return _window_finding("B4", res, "end")
 
 
 def b5(res) -> dict:

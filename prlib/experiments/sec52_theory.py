@@ -157,15 +157,13 @@ def _references(c, policies, goal_cells, W_max_pol, prefix: list[str]) -> dict:
 
 
 @dataclass
-class Audit(Result):
-    """Re-estimates for every PRQ-Learning execution of PLPR, arrays [delta, execution,
-    position in the order] (position 0, met with an empty library, is NaN):
-    ``member`` the task whose library policy is the most similar (by the reuse-gain
-    matrix) to the task there; ``W_max_one``/``W_max_learn`` the reuse gain of that
-    member's learned policy with theta K = 1 and K = ``episodes``; ``W_pi`` the
-    greedy gain of the learned policy; each with its standard error ``*_se``."""
+class References(Result):
+    """The independent references of Eq. 7 for PRQ-Learning executions: ``member`` the
+    task whose library policy is the most similar (by the reuse-gain matrix) to the task
+    learned; ``W_max_one``/``W_max_learn`` the reuse gain of that member's learned policy
+    with theta K = 1 and K = ``episodes``; ``W_pi`` the greedy gain of the learned policy;
+    each with its standard error ``*_se``."""
 
-    deltas: np.ndarray
     member: np.ndarray
     W_max_one: np.ndarray
     W_max_one_se: np.ndarray
@@ -173,6 +171,14 @@ class Audit(Result):
     W_max_learn_se: np.ndarray
     W_pi: np.ndarray
     W_pi_se: np.ndarray
+
+
+@dataclass
+class Audit(References):
+    """:class:`References` for every PRQ-Learning execution of PLPR, arrays [delta,
+    execution, position in the order] (position 0, met with an empty library, is NaN)."""
+
+    deltas: np.ndarray
 
 
 _REFS = ("W_max_one", "W_max_one_se", "W_max_learn", "W_max_learn_se", "W_pi", "W_pi_se")
@@ -208,28 +214,21 @@ def audit(c, run: PLPRRun, opt: Optimal, M: ReuseMatrix) -> Audit:
     for k in _REFS:
         out[k] = np.full((nd, ne, nt), np.nan)
         out[k][d_, e_, t_] = refs[k]
-    return Audit(run.deltas, member, **out)
+    return Audit(deltas=run.deltas, member=member, **out)
 
 
 # ----------------------------------------------------------------- Theorem 3's runs
 @dataclass
-class HeldOut(Result):
+class HeldOut(References):
     """PRQ-Learning on each held-out task reusing each final library, arrays [delta,
     execution, held-out task]: ``W_omega`` (the average gain of the learning, Eq. 1),
-    ``W_max_hat``/``W_pi_hat`` (PRQ-Learning's own max_i W_i and W_0), and the
-    references of :class:`Audit` (``member`` the library's most similar task)."""
+    ``W_max_hat``/``W_pi_hat`` (PRQ-Learning's own max_i W_i and W_0), and its
+    :class:`References` (``member`` the library's most similar task)."""
 
     deltas: np.ndarray
     W_omega: np.ndarray
     W_max_hat: np.ndarray
     W_pi_hat: np.ndarray
-    member: np.ndarray
-    W_max_one: np.ndarray
-    W_max_one_se: np.ndarray
-    W_max_learn: np.ndarray
-    W_max_learn_se: np.ndarray
-    W_pi: np.ndarray
-    W_pi_se: np.ndarray
 
 
 @experiment("sec52/held-out", result=HeldOut, needs=(plpr, optimal, reuse_matrix), modules=("theory",),
@@ -267,8 +266,8 @@ def held_out(c, run: PLPRRun, opt: Optimal, M: ReuseMatrix) -> HeldOut:
     refs = _references(c, r.policies(), opt.goals[held[hh]], libs[dd, ee, best],
                        [f"delta-{run.deltas[d]:g}" for d in dd])
     shape = (nd, ne, nh)
-    return HeldOut(run.deltas, r.W.reshape(shape), W_max_hat.reshape(shape), Wf[:, 0].reshape(shape),
-                   tid[np.arange(len(best)), best].reshape(shape),
+    return HeldOut(deltas=run.deltas, W_omega=r.W.reshape(shape), W_max_hat=W_max_hat.reshape(shape),
+                   W_pi_hat=Wf[:, 0].reshape(shape), member=tid[np.arange(len(best)), best].reshape(shape),
                    **{k: v.reshape(shape) for k, v in refs.items()})
 
 
