@@ -4,7 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .style import BAND, STRATEGY_COLORS, band, draw_map, paper_line, save
+from .style import BAND, PAPER_STYLE, STRATEGY_COLORS, band, draw_map, save
 
 #: Display names of the strategies of Fig. 2, in the paper's words.
 FIG2_LABELS = {"random": "random", "1-greedy": "1-greedy (fully greedy)",
@@ -72,7 +72,9 @@ def fig2_exploration_baselines(res, window: int = 20, name: str | None = None):
         x = np.arange(1, gains.shape[1] + 1)
         band(ax, x, smooth(gains, window), label=FIG2_LABELS.get(key, key),
              color=STRATEGY_COLORS.get(key))
-    paper_line(ax, 0.1, "paper: 1-greedy ≈ 0.1", x=0.6)
+    ax.axhline(0.1, **PAPER_STYLE)  # labelled outside the axes, off the curves
+    ax.text(1.01, 0.1, "paper:\n1-greedy\n≈ 0.1", transform=ax.get_yaxis_transform(), ha="left",
+            va="center", fontsize=8)
     ax.set_xlabel("episode")
     ax.set_ylabel("gain per episode")
     ax.set_xlim(0, x[-1])
