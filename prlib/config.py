@@ -47,6 +47,9 @@ def _validate(obj) -> None:
             if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__") or not len(v):
                 raise ValueError(f"{f.name}: expected a non-empty list of names from {rng[0]}, got {v!r}")
             v = tuple(check_choice(f"{f.name}[{i}]", x, rng[0]) for i, x in enumerate(v))
+        if kind in ("deltas", "ints", "names") and len(set(v)) != len(v):
+            dup = next(x for i, x in enumerate(v) if x in v[:i])
+            raise ValueError(f"{f.name}: {dup!r} appears twice; each value may appear once")
         object.__setattr__(obj, f.name, v)
 
 
@@ -250,7 +253,7 @@ class GPIParams(_Section):
     gpi_eval_episodes: int = _f(2000, "int", 2)
     """Episodes of each evaluation without learning (GPI's policy, the best library policy)."""
     gpi_early: int = _f(100, "int", 1)
-    """"The first episodes" of a learning curve (issue 13: the first 100)."""
+    """"The first episodes" of a learning curve."""
     gpi_window: int = _f(50, "int", 1)
     """Trailing moving average of Fig. B2's curves, in episodes."""
 
@@ -283,6 +286,12 @@ class Config(_Section):
             bad = [d for d in sub if d not in self.plpr.deltas]
             if bad:
                 raise ValueError(f"{name}: {bad[0]:g} is not one of deltas {list(self.plpr.deltas)}")
+        if self.plpr.shown_execution >= self.runs:
+            raise ValueError(f"shown_execution: must be an integer in [0, {self.runs - 1}] "
+                             f"(one of the {self.runs} runs), got {self.plpr.shown_execution}")
+        if self.gpi.gpi_early > self.q.episodes:
+            raise ValueError(f"gpi_early: must be an integer in [1, {self.q.episodes}] (the episodes), "
+                             f"got {self.gpi.gpi_early}")
 
     def flat(self) -> dict:
         """The flat ``key: value`` form of params files (lists for tuples)."""
@@ -366,7 +375,7 @@ def load(path: str | Path) -> Config:
     if not p.is_file():
         raise ConfigError(f"{p}: no such params file")
     try:
-        data = yaml.safe_load(p.read_text()) or {}
+        data = yaml.load(p.read_text(), Loader=_unique_key_loader()) or {}
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" line {mark.line + 1}, column {mark.column + 1}" if mark else ""
@@ -374,9 +383,37 @@ def load(path: str | Path) -> Config:
     return from_flat(data, source=str(p))
 
 
+#: Names of a notebook's own (not configuration) parameters.
+NOTEBOOK_PARAMETERS = ("output",)
+
+
 def from_namespace(ns: dict) -> Config:
-    """The configuration of a notebook: the flat keys present in ``ns`` (its globals)."""
+    """The configuration of a notebook: the flat keys present in ``ns`` (its globals).
+    A literal global that is no key (papermill's ``-p episode 200``, a typo) is refused."""
+    literal = (bool, int, float, str, list, tuple, dict, type(None))
+    unknown = [k for k, v in ns.items() if isinstance(v, literal) and not k.startswith("_")
+               and k not in KEYS and k not in NOTEBOOK_PARAMETERS and k not in ("In", "Out")]
+    if unknown:
+        raise ConfigError(f"notebook parameters: unknown key {unknown[0]!r}; known keys are {', '.join(KEYS)}")
     return from_flat({k: ns[k] for k in KEYS if k in ns}, source="notebook parameters")
+
+
+def _unique_key_loader():
+    """A YAML loader that refuses a key given twice (``runs: 3`` ... ``runs: 4``)."""
+    import yaml
+
+    class Loader(yaml.SafeLoader):
+        def construct_mapping(self, node, deep=False):
+            seen = set()
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep=deep)
+                if key in seen:
+                    raise yaml.constructor.ConstructorError(
+                        None, None, f"key {key!r} appears twice", key_node.start_mark)
+                seen.add(key)
+            return super().construct_mapping(node, deep)
+
+    return Loader
 
 
 _SECTIONS = {f.name: f.default_factory for f in fields(Config) if f.default_factory is not dataclasses.MISSING}

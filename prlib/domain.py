@@ -294,3 +294,14 @@ def summary(domain: Domain, tasks=()):
     rows += [{"": t.name, "value": f"goal {t.goal}, room R{t.room}"} for t in tasks]
     return pd.DataFrame(rows).set_index("")
 
+
+def held_out_tasks(known, n: int, seed: int, domain: Domain | None = None) -> list[Task]:
+    """``n`` new tasks: room cells that are no goal of the tasks ``known``, drawn
+    uniformly without replacement with ``seed``, named ``new00`` ... (notebooks 05, 07)."""
+    d = domain or OFFICE
+    taken = {as_task(t, d).goal for t in known}
+    cells = [c for r in range(d.n_rooms) for c in d.room_cells(r) if c not in taken]
+    n = check_int("n_held_out", n, 1, len(cells))
+    pick = np.random.default_rng(seed).choice(len(cells), size=n, replace=False)
+    return [Task(cells[i], name=f"new{k:02d}", domain=d) for k, i in enumerate(sorted(pick))]
+

@@ -12,6 +12,8 @@ import os
 from dataclasses import replace
 from pathlib import Path
 
+from .config import PAPER, ConfigError, load
+
 #: The checkout holding the package (``pip install -e .``).
 ROOT = Path(__file__).resolve().parent.parent
 FIGURES = ROOT / "figures"
@@ -25,8 +27,6 @@ def run_name(cfg) -> str:
     """The name of a configuration's output folder under ``build/``: the stem of the
     params file it equals, ``readings/<readings>`` if only its readings differ from
     the paper's, else ``custom-<hash>``."""
-    from .config import PAPER, ConfigError, load
-
     for p in sorted(PARAMS.glob("*.yaml")):
         try:
             if load(p) == cfg:
@@ -46,20 +46,16 @@ def output_for(cfg, output: str | os.PathLike = "") -> Path:
     the paper's; else ``figures/`` for the paper's configuration and
     ``build/<run_name>/figures`` for any other.
     """
-    from .config import PAPER, ConfigError
-
-    if os.environ.get("PRLIB_OUTPUT"):  # the tests' redirect: wins over everything
-        out = Path(os.environ["PRLIB_OUTPUT"])
+    if os.environ.get("PRLIB_OUTPUT"):  # the tests' redirect: wins over the parameter
+        out, what = Path(os.environ["PRLIB_OUTPUT"]), "PRLIB_OUTPUT"
     elif output:
-        out = Path(output)
-        out = (out if out.is_absolute() else ROOT / out).resolve()
-        if out == FIGURES.resolve() and cfg != PAPER:
-            raise ConfigError(f"output: {out} holds the committed figures; only the paper's "
-                              "configuration (params/paper.yaml) may write there")
-    elif cfg == PAPER:
-        out = FIGURES
+        out, what = Path(output), "output"
     else:
-        out = BUILD / run_name(cfg) / "figures"
+        out, what = (FIGURES if cfg == PAPER else BUILD / run_name(cfg) / "figures"), ""
+    out = (out if out.is_absolute() else ROOT / out).resolve()
+    if what and out == FIGURES.resolve() and cfg != PAPER:
+        raise ConfigError(f"{what}: {out.relative_to(ROOT)} holds the committed figures; only the "
+                          "paper's configuration (params/paper.yaml) may write there")
     out.mkdir(parents=True, exist_ok=True)
     _OUTPUT[:] = [out]
     return out

@@ -92,8 +92,9 @@ def _execute(nb: Path, target: Path, params: dict, label: str) -> float:
 
     from .claims import sections_dir
 
-    # A section left by an earlier run must not outlive a failure of this one.
-    (sections_dir() / f"{nb.name[:2]}.json").unlink(missing_ok=True)
+    # A section (and its numbers) left by an earlier run must not outlive a failure of this one.
+    for f in (f"{nb.name[:2]}.json", f"{nb.name[:2]}.numbers.json"):
+        (sections_dir() / f).unlink(missing_ok=True)
     print(f"[reproduce{label}] {nb.name} ...", flush=True)
     t0 = time.perf_counter()
     tmp = target.with_name(f".{target.stem}.running.ipynb")
@@ -109,10 +110,7 @@ def _execute(nb: Path, target: Path, params: dict, label: str) -> float:
     return dt
 
 
-def _lane(nbs: list, nb_out: Path, params: dict, label: str, figs: Path) -> dict:
-    from .paths import _OUTPUT
-
-    _OUTPUT[:] = [figs]  # a lane may run in a fresh thread of this process: same output
+def _lane(nbs: list, nb_out: Path, params: dict, label: str) -> dict:
     return {nb.stem: round(_execute(nb, nb_out / nb.name, params, label), 2) for nb in nbs}
 
 
@@ -135,12 +133,15 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     params = {} if base is None else {
         **overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.is_relative_to(ROOT) else str(figs)}
     chosen = [nb for nb in notebooks() if not only or any(nb.name.startswith(o) for o in only)]
+    if not chosen:
+        raise config.ConfigError(f"--only: no notebook starts with {' or '.join(only)}; the notebooks are "
+                                 + ", ".join(nb.name[:2] for nb in notebooks()))
     lanes = [[nb for nb in chosen if nb.name[:2] in lane] for lane in LANES]
     lanes[0] += [nb for nb in chosen if not any(nb.name[:2] in lane for lane in LANES)]
     lanes = [lane for lane in lanes if lane]
     t_all = time.perf_counter()
     with ThreadPoolExecutor(max_workers=len(lanes)) as pool:  # each notebook is its own kernel process
-        done = [pool.submit(_lane, lane, nb_out, params, label, figs) for lane in lanes]
+        done = [pool.submit(_lane, lane, nb_out, params, label) for lane in lanes]
         timings = {k: v for f in done for k, v in f.result().items()}
     timings = {nb.stem: timings[nb.stem] for nb in chosen}
     timings["total"] = round(time.perf_counter() - t_all, 2)
@@ -192,13 +193,19 @@ def main(argv=None) -> int:
     if name != "paper" and out is None:
         print(f"[reproduce] {Path(args.params).name} is not the paper's configuration: writing to "
               f"build/{name}/")
-    records = run(cfg, out, args.only)
+    try:
+        records = run(cfg, out, args.only)
+    except config.ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     if name in PUBLISH and out is None and not args.only:
         dest = FIGURES / name
         dest.mkdir(parents=True, exist_ok=True)
         src = BUILD / name / "figures"
         for f in ("claims.json", *PUBLISH[name]):
-            shutil.copyfile(src / f, dest / f)
+            tmp = dest / f".{f}.tmp"
+            shutil.copyfile(src / f, tmp)
+            os.replace(tmp, dest / f)
         print(f"[reproduce] published claims.json and {len(PUBLISH[name])} figures to figures/{name}/")
     if name == "paper" and out is None and not args.only:
         update_readme(records, published_column())

@@ -73,6 +73,21 @@ def greedy_policy(Q: np.ndarray) -> np.ndarray:
     return np.argmax(Q, axis=-1).astype(np.int8)
 
 
+def end_window(K: int, fraction: float = 0.1) -> tuple[int, int]:
+    """"The end of learning": the last ``fraction`` of K episodes (200 of K = 2000),
+    as (first, stop) episode indices."""
+    n = max(1, int(round(fraction * K)))
+    return K - n, K
+
+
+def delta_index(deltas, delta: float) -> int:
+    """The position of ``delta`` in ``deltas`` (a ValueError naming both if absent)."""
+    hit = np.nonzero(np.isclose(np.asarray(deltas, dtype=float), float(delta)))[0]
+    if not len(hit):
+        raise ValueError(f"delta: {delta} is not one of this run's deltas {np.asarray(deltas).tolist()}")
+    return int(hit[0])
+
+
 def smooth(x: np.ndarray, window: int) -> np.ndarray:
     """Trailing moving average along the last axis (shorter at the start)."""
     window = check_int("window", window, 1)

@@ -59,8 +59,10 @@ import numpy as np
 from .checks import check_float, check_int
 from .config import QParams, Readings, TheoryParams
 from .domain import OFFICE, Domain, as_task, check_policies
-from .exploration import check_goals, dynamics, learn, strategy
+from .exploration import check_goals, dynamics, learn, one_blas_thread, strategy
 from .results import LearningResult
+from .reuse import library_policies
+from .theory import transition_model
 
 #: The stated error of :func:`predicted_gain` against Monte Carlo in the engine, with the
 #: office model of ``model_samples`` = 400: a fixed policy's gain on a goal, from the
@@ -84,8 +86,6 @@ def _check_model(P, domain: Domain) -> np.ndarray:
 
 @functools.lru_cache(maxsize=4)
 def _cached_model(domain: Domain, wall: str, samples: int, seed: int) -> np.ndarray:
-    from .theory import transition_model
-
     P = transition_model(samples, seed, domain, Readings(wall=wall))
     P.setflags(write=False)
     return P
@@ -107,6 +107,7 @@ def _free_model(P, domain: Domain) -> tuple[np.ndarray, np.ndarray]:
 
 
 # ----------------------------------------------------------------- successor representation
+@one_blas_thread
 def successor_representation(P, policy, gamma: float = QParams().gamma,
                              domain: Domain = OFFICE) -> np.ndarray:
     """M^pi = sum_t gamma**t P_pi**t = (I - gamma P_pi)^-1 of ``policy`` on the model
@@ -155,6 +156,7 @@ def _prepare(P, policies, goal_states, gamma, domain):
     return Pf, free, pols, gamma, cols
 
 
+@one_blas_thread
 def action_values(P, policies, goal_states, gamma: float = QParams().gamma,
                   domain: Domain = OFFICE) -> np.ndarray:
     """Q^{Pi_i}_g(s, a) of each policy for each goal, from its successor representation
@@ -168,6 +170,7 @@ def action_values(P, policies, goal_states, gamma: float = QParams().gamma,
     return out
 
 
+@one_blas_thread
 def policy_values(P, policies, goal_states, gamma: float = QParams().gamma,
                   domain: Domain = OFFICE, horizon: int | None = None) -> np.ndarray:
     """V^{Pi_i}_g(s) = E[gamma**(h-1)] of following Pi_i from s to goal g (n x G x S;
@@ -200,6 +203,7 @@ def _start_mean(V_free) -> np.ndarray:
     return V_free.sum(axis=-1) / (V_free.shape[-1] - 1)
 
 
+@one_blas_thread
 def predicted_gain(P, policies, goal_states, q: QParams = QParams(),
                    readings: Readings = Readings(), domain: Domain = OFFICE,
                    horizon: int | None = None) -> np.ndarray:
@@ -212,6 +216,7 @@ def predicted_gain(P, policies, goal_states, q: QParams = QParams(),
     return _start_mean(V[:, :, domain.free_states]) * q.gamma ** gain_shift
 
 
+@one_blas_thread
 def library_values(P, policies, goal_states, q: QParams = QParams(),
                    readings: Readings = Readings(), domain: Domain = OFFICE):
     """Everything GPI needs from a library, one successor representation per policy:
@@ -247,12 +252,20 @@ def gpi(P, policies, goal_states, gamma: float = QParams().gamma,
 
 
 def _library_policies(library, domain: Domain) -> np.ndarray:
-    from .reuse import library_policies
-
     pols = library_policies(library, domain)
     if len(pols) == 0:
         raise ValueError("library: empty; GPI needs at least one policy")
     return pols
+
+
+def _gpi_on(library, task, domain, model, q, readings, samples, seed):
+    """GPI's (policy, action values) on one task, for :func:`gpi_policy` and :func:`gpi_q`."""
+    t = as_task(task, domain or getattr(library, "domain", None))
+    d = t.domain
+    pols = _library_policies(library, d)
+    P = cell_model(d, readings, samples, seed) if model is None else model
+    pol, Q = gpi(P, pols, [t.state], q.gamma, d)
+    return pol[0], Q[0]
 
 
 def gpi_policy(library, task, domain: Domain | None = None, model=None,
@@ -263,11 +276,7 @@ def gpi_policy(library, task, domain: Domain | None = None, model=None,
     pi(s) = arg max_a max_i Q^{Pi_i}(s, a), each Q^{Pi_i} from the policy's successor
     representation on the cell model ``model`` (default :func:`cell_model` of the
     domain with ``samples`` and ``seed``, under ``readings``' wall rule)."""
-    t = as_task(task, domain or getattr(library, "domain", None))
-    d = t.domain
-    pols = _library_policies(library, d)
-    P = cell_model(d, readings, samples, seed) if model is None else model
-    return gpi(P, pols, [t.state], q.gamma, d)[0][0]
+    return _gpi_on(library, task, domain, model, q, readings, samples, seed)[0]
 
 
 def gpi_q(library, task, domain: Domain | None = None, model=None,
@@ -275,11 +284,7 @@ def gpi_q(library, task, domain: Domain | None = None, model=None,
           samples: int = TheoryParams().model_samples, seed: int = 0) -> np.ndarray:
     """GPI's action values max_i Q^{Pi_i}(s, a) (S x A) on ``task``; arguments as
     :func:`gpi_policy`.  The Q0 of :func:`gpi_learning`."""
-    t = as_task(task, domain or getattr(library, "domain", None))
-    d = t.domain
-    pols = _library_policies(library, d)
-    P = cell_model(d, readings, samples, seed) if model is None else model
-    return gpi(P, pols, [t.state], q.gamma, d)[1][0]
+    return _gpi_on(library, task, domain, model, q, readings, samples, seed)[1]
 
 
 def gpi_learning(goals, seeds, Q0, q: QParams = QParams(), readings: Readings = Readings(),

@@ -145,11 +145,13 @@ def test_c15_premises_not_met_says_where_eq8_held_anyway_and_where_it_failed():
     r = sec52.c15(th)
     assert r["verdict"] == "premises not met"
     assert "Eq. 8 held anyway (≥ 95 % of the held-out runs) at δ = 0.25 and failed at δ = 0.5" in r["evidence"]
-    # the premise also fails when only PRQ-Learning is not properly executed
+    # Theorem 3 holds for any eta: with delta-Basis-Libraries and PLPR's PRQ-Learning not
+    # properly executed, the premise still holds and the bound decides
     th = make()
     for d in range(2):
         with_(th, "eta", d, (0, 0), 0.5)
-    assert v15(th) == "premises not met"
+    assert v15(th) == "reproduced"
+    assert "a δ-Basis-Library in at most 0 %" in sec52.c15(make(basis_i=np.zeros((2, NE), bool)))["evidence"]
 
 
 def test_c15_reports_the_weak_bounds_and_the_eta_1_form():

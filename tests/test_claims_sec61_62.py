@@ -238,12 +238,20 @@ def test_c8_reading_logic():
     assert sec62.c8(bad, bad)["verdict"] == "not reproduced"
 
 
-def test_c8_greedy_checkpoints_are_evidence_not_a_part():
+def test_c8_w_omega_as_the_greedy_gain_is_another_reading():
+    """Sec. 4.3's W_Omega, the gain of following Pi_Omega greedily, measured on the run's
+    own Q at episode 500: above 0.3 while Table 2's running mean is not -> another reading."""
     bad = runs_with(W=c8_W(omega_500=0.25))
     ck = Checkpoints(np.array([100, 500]), np.array([[0.1] * RUNS, [0.35] * RUNS]))
     rec = sec62.c8(bad, bad, checkpoints=[ck, ck])
-    assert rec["verdict"] == "not reproduced"
+    assert rec["verdict"] == "reproduced under another reading"
     assert rec["measured"]["default"]["greedy_gain_500"]["mean"] == pytest.approx(0.35)
+    assert list(rec["readings"]) == ["default", "default, W_Ω as the greedy gain", "w_omega=greedy"]
+    low = Checkpoints(np.array([100, 500]), np.array([[0.1] * RUNS, [0.29] * RUNS]))
+    assert sec62.c8(bad, bad, checkpoints=[low, low])["verdict"] == "not reproduced"
+    # (a) and (b) still count under the greedy-gain reading
+    worse = runs_with(W=c8_W(omega_500=0.25, w5_final=0.3))
+    assert sec62.c8(worse, worse, checkpoints=[ck, ck])["verdict"] == "not reproduced"
 
 
 def test_omega_largest_from():

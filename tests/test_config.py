@@ -123,3 +123,28 @@ def test_make_reproduce_refuses_bad_params(tmp_path):
     assert r.returncode != 0 and "unknown key 'episode'" in r.stderr
     assert "Traceback" not in r.stderr
     assert not (tmp_path / "cache").exists()
+
+
+@pytest.mark.parametrize("params,message", [
+    ({"deltas": [0.25, 0.25]}, r"deltas: 0.25 appears twice"),
+    ({"strategies": ["random", "random"]}, r"strategies: 'random' appears twice"),
+    ({"shown_execution": 10}, r"shown_execution: must be an integer in \[0, 9\]"),
+    ({"gpi_early": 3000}, r"gpi_early: must be an integer in \[1, 2000\]"),
+])
+def test_cross_field_and_duplicate_values_are_refused(params, message):
+    with pytest.raises(ConfigError, match=message):
+        from_flat(params)
+
+
+def test_a_key_given_twice_in_yaml_is_refused(tmp_path):
+    p = tmp_path / "twice.yaml"
+    p.write_text("runs: 3\nseed: 1\nruns: 4\n")
+    with pytest.raises(ConfigError, match=r"twice.yaml: line 3, column 1 malformed YAML .*'runs' appears twice"):
+        load(p)
+
+
+def test_a_notebook_refuses_a_parameter_that_is_no_key():
+    ns = {**PAPER.flat(), "output": "", "_i": "x", "In": [], "np": __import__("numpy")}
+    assert config.from_namespace(ns) == PAPER
+    with pytest.raises(ConfigError, match=r"notebook parameters: unknown key 'episode'"):
+        config.from_namespace({**ns, "episode": 200})

@@ -487,7 +487,7 @@ def test_every_estimate_of_notebook_05_draws_its_own_named_stream(tiny):
 
 
 def test_held_out_tasks_are_new_room_cells():
-    from prlib.experiments.sec52_theory import held_out_tasks
+    from prlib.domain import held_out_tasks
 
     known = task_distribution(50, seed=2013)
     new = held_out_tasks(known, 15, 3)

@@ -13,8 +13,7 @@ on the same libraries is paired by execution (the SE of the per-execution
 differences); against epsilon-greedy it is Welch's.  A difference is called
 "above" or "below" beyond :data:`prlib.claims.rules.Z` standard errors, else
 "indistinguishable".  The windows were fixed before any result was seen: the
-first ``gpi_early`` episodes (the issue's
-"first 100"), the last K / 10 (every claim's "end"), and all K.
+first ``gpi_early`` episodes (100), the last K / 10 (every claim's "end"), and all K.
 """
 from __future__ import annotations
 
@@ -88,10 +87,7 @@ def model_error(res) -> dict:
     """The numbers of B1 over every (library policy, new task) pair: the predicted gain
     (successor representation) minus the Monte Carlo gain; its mean (bias), RMS, the RMS
     left after the Monte Carlo noise (sqrt(RMS^2 - mean SE^2)), the largest |error| and
-    where, and the share of pairs beyond :data:`prlib.transfer.MODEL_ERROR` + 2 SE; the
-    horizon's part (SR minus the H-move evaluation on the model)."""
-    from ..transfer import MODEL_ERROR
-
+    where; the horizon's part (SR minus the H-move evaluation on the model)."""
     err = np.asarray(res.pair_pred) - np.asarray(res.pair_mc)
     se = np.asarray(res.pair_se)
     rms = float(np.sqrt(np.mean(err ** 2)))
@@ -103,7 +99,6 @@ def model_error(res) -> dict:
             "model_rms": float(np.sqrt(max(rms ** 2 - noise ** 2, 0.0))),
             "max_abs": float(abs(err[worst])), "max_at_goal": [int(v) for v in res.held[res.pair_h[worst]]],
             "max_pred": float(res.pair_pred[worst]), "max_mc": float(res.pair_mc[worst]),
-            "stated": MODEL_ERROR, "beyond_stated": int(np.sum(np.abs(err) > MODEL_ERROR + 2 * se)),
             "horizon_max": float(np.max(np.abs(res.pair_pred[hz] - res.pair_pred_h[hz]))) if hz.any()
             else float("nan"),
             "gpi_bias": float(gpi_err.mean()), "gpi_rms": float(np.sqrt(np.mean(gpi_err ** 2))),
@@ -115,18 +110,16 @@ def b1(res) -> dict:
     """B1: for every (library policy, new task) pair, the gain the successor
     representation predicts from the engine's random starts minus the policy's Monte
     Carlo gain in the engine: the mean (bias), the RMS, the RMS left after the Monte
-    Carlo noise (sqrt(RMS^2 - mean SE^2)), the largest |error| and its goal, the pairs
-    beyond the stated error (:data:`prlib.transfer.MODEL_ERROR`) + 2 SE, and the
+    Carlo noise (sqrt(RMS^2 - mean SE^2)), the largest |error| and its goal, and the
     horizon's part (SR minus the H-move evaluation on the model); the same error for GPI's
     own policies."""
     m = model_error(res)
     return claim("B1", m, "finding",
                  f"over {m['pairs']} (library policy, new task) pairs: bias {m['bias']:+.4f}, RMS error "
-                 f"{m['rms']:.4f} of which {m['mc_noise_rms']:.4f} is the Monte Carlo noise (the model's "
-                 f"own: {m['model_rms']:.4f}); largest {m['max_abs']:.3f} (predicted {m['max_pred']:.3f}, "
+                 f"{m['rms']:.4f}, the Monte Carlo noise {m['mc_noise_rms']:.4f} of it in quadrature (the "
+                 f"model's own: {m['model_rms']:.4f}); largest {m['max_abs']:.3f} (predicted {m['max_pred']:.3f}, "
                  f"measured {m['max_mc']:.3f}) on the goal {tuple(m['max_at_goal'])}; "
-                 f"{m['beyond_stated']} pairs beyond the stated {m['stated']:g} + 2 SE; the infinite "
-                 f"horizon's part at most {m['horizon_max']:.4f}. GPI's own policies: bias "
+                 f"the infinite horizon's part at most {m['horizon_max']:.4f}. GPI's own policies: bias "
                  f"{m['gpi_bias']:+.4f}, RMS {m['gpi_rms']:.4f}, largest {m['gpi_max_abs']:.3f} (the max over "
                  f"policies and actions favours the model's optimistic errors). The error comes from the "
                  f"model's uniform position inside a cell (and its sampling noise).",

@@ -94,7 +94,9 @@ def main(argv=None) -> int:
             return 1
         return 0
     TARGET.parent.mkdir(exist_ok=True)
-    TARGET.write_text(text)
+    tmp = TARGET.with_name(f".{TARGET.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(TARGET)  # atomic: a half-written file never replaces the old one
     print(f"wrote {TARGET.relative_to(ROOT)}")
     return 0
 

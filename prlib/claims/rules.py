@@ -74,7 +74,3 @@ def window_stats(gains, start: int, stop: int) -> dict:
     return {"episodes": [int(start), int(stop)], **spread(run_means(gains, start, stop))}
 
 
-def end_window(K: int, fraction: float = 0.1) -> tuple[int, int]:
-    """"The end of learning": the last ``fraction`` of K episodes (200 of K = 2000)."""
-    n = max(1, int(round(fraction * K)))
-    return K - n, K

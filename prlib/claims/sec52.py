@@ -108,7 +108,7 @@ def theorem3(th) -> dict:
         out[float(delta)] = {
             "fraction": float(holds.mean()), "fraction_eta1": float(np.mean(th.holds_eta1[d])),
             "holds": bool(holds.mean() >= 1 - THEORY_TOL),
-            "premise": bool(c["result"]["holds"] and c["i"]["holds"]),
+            "premise": bool(c["result"]["holds"]),
             "basis_fraction": c["result"]["basis_fraction"], "fraction_proper": c["i"]["fraction_proper"],
             "eta_median": float(np.nanmedian(e3)) if np.isfinite(e3).any() else float("nan"),
             "eta_nan": int(np.isnan(e3).sum()), "eta_below_half": float(weak.mean()),
@@ -192,8 +192,8 @@ def c15(th) -> dict:
     its K episodes and eta that run's own Eq. 7 confidence (a run whose eta is not
     measurable fails).  At each delta:
 
-    * the premise: the libraries are delta-Basis-Libraries in every execution and
-      PRQ-Learning is properly executed (C14's result and premise (i));
+    * the premise: the libraries reused are delta-Basis-Libraries, in every execution
+      (C14's result; Theorem 3 holds for any confidence eta, which enters the bound);
     * the bound holds if W_Omega > eta delta W* in at least 95 % of the held-out runs.
 
     If the premise holds at some delta: "reproduced" if the bound holds at every such
@@ -207,8 +207,8 @@ def c15(th) -> dict:
     parts = [f"δ = {_d(d)}: W_Ω > ηδW* in {_pc(v['fraction'])} of {v['runs']} runs (η median "
              f"{v['eta_median']:.2f}; η < 0.5 or not measurable in {_pc(v['eta_below_half'])}, the "
              f"others pass in {_pc(v['fraction_eta_at_least_half'])}), > δW* (η = 1) in "
-             f"{_pc(v['fraction_eta1'])}; premise: δ-basis in {_pc(v['basis_fraction'])}, properly "
-             f"executed in {_pc(v['fraction_proper'])}" for d, v in t3.items()]
+             f"{_pc(v['fraction_eta1'])}; premise: δ-basis in {_pc(v['basis_fraction'])} of the "
+             f"executions" for d, v in t3.items()]
     if tested:
         verdict, passed, note = judge({"rule": {f"Eq. 8 in ≥ 95 % at δ = {_d(d)}": t3[d]["holds"]
                                                 for d in tested}})
@@ -218,8 +218,10 @@ def c15(th) -> dict:
         verdict, passed = "premises not met", None
         held = [_d(d) for d, v in t3.items() if v["holds"]]
         failed = [_d(d) for d, v in t3.items() if not v["holds"]]
-        evidence = ("the premise holds at no δ (no δ-Basis-Library, PRQ-Learning not properly "
-                    "executed); Eq. 8 held anyway (≥ 95 % of the held-out runs) at "
+        best = max(t3.values(), key=lambda v: v["basis_fraction"])
+        evidence = ("the premise holds at no δ (a δ-Basis-Library in at most "
+                    f"{_pc(best['basis_fraction'])} of the executions); Eq. 8 held anyway (≥ 95 % of "
+                    "the held-out runs) at "
                     + (f"δ = {', '.join(held)}" if held else "no δ")
                     + (f" and failed at δ = {', '.join(failed)}" if failed else "")
                     + ". " + "; ".join(parts) + ".")

@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import claim
-from .rules import Z, end_window, judge, mean_se, run_means, welch_diff
+from ..results import end_window
+from .rules import Z, judge, mean_se, run_means, welch_diff
 
 #: C1: random's gain "almost 0".
 C1_MAX = 0.03

@@ -29,33 +29,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..config import ReuseParams
-from ..domain import OFFICE
+from ..domain import OFFICE, held_out_tasks
 from ..exploration import learn, strategy
-from ..reuse import evaluate, prq, reuse_runs
+from ..results import delta_index, end_window
+from ..reuse import evaluate, mean_se, prq, reuse_runs
+from ..theory import transition_model, value_iteration
 from ..transfer import gpi_learning, library_values, predicted_gain
 from .base import Result, experiment
 from .sec63_plpr import plpr
 
 #: The learning methods that reuse a library, in the order of :attr:`GPIRun.methods`.
 METHODS = ("gpi-q0", "gpi-reuse", "prq")
-
-
-def held_out(goals, n: int, seed: int, domain=OFFICE) -> np.ndarray:
-    """``n`` room cells that are not among ``goals`` (cells (x, y)), drawn uniformly
-    without replacement with ``seed``, in row-major order (n x 2)."""
-    taken = {tuple(int(v) for v in g) for g in np.asarray(goals).reshape(-1, 2)}
-    cells = sorted((c for r in range(domain.n_rooms) for c in domain.room_cells(r)
-                    if c not in taken), key=lambda c: (c[1], c[0]))
-    if not 1 <= n <= len(cells):
-        raise ValueError(f"n: must be an integer in [1, {len(cells)}] (room cells outside the "
-                         f"tasks), got {n}")
-    pick = np.sort(np.random.default_rng(seed).choice(len(cells), size=n, replace=False))
-    return np.array([cells[i] for i in pick], np.int64)
-
-
-def end_slice(K: int) -> slice:
-    """"The end of learning": the last K / 10 episodes (200 of K = 2000), as every claim."""
-    return slice(K - max(1, int(round(0.1 * K))), K)
 
 
 @dataclass
@@ -114,10 +98,7 @@ class GPIRun(Result):
 
     def index(self, delta: float) -> int:
         """The position of ``delta`` in :attr:`deltas`."""
-        hit = np.nonzero(np.isclose(self.deltas, float(delta)))[0]
-        if not len(hit):
-            raise ValueError(f"delta: {delta} is not one of this run's deltas {self.deltas.tolist()}")
-        return int(hit[0])
+        return delta_index(self.deltas, delta)
 
     def method(self, name: str) -> int:
         """The position of a learning method in :attr:`methods`."""
@@ -136,17 +117,12 @@ class GPIRun(Result):
         return getattr(self, which)[self.method(name), d]
 
 
-def _mean_se(g: np.ndarray):
-    return g.mean(axis=1), g.std(axis=1, ddof=1) / np.sqrt(g.shape[1])
-
-
 @experiment("beyond/gpi", result=GPIRun, needs=(plpr,), modules=("transfer", "theory"),
             reads=("q", "exploration", "reuse.psi", "prq", "readings", "theory.model_samples",
                    "gpi.gpi_deltas", "gpi.gpi_held_out", "gpi.gpi_screen_episodes",
                    "gpi.gpi_eval_episodes", "gpi.gpi_early"))
 def gpi_run(c, run) -> GPIRun:
     """Notebook 07: GPI and PRQ-Learning on new tasks with PLPR's final libraries."""
-    from ..theory import transition_model, value_iteration
 
     dom = OFFICE
     S, A = dom.n_states, dom.n_actions
@@ -155,13 +131,14 @@ def gpi_run(c, run) -> GPIRun:
     deltas = np.array(c.gpi.gpi_deltas, float)
     dix = [run.index(d) for d in deltas]
     nd, ne = len(deltas), run.order.shape[0]
-    held = held_out(run.goals, c.gpi.gpi_held_out, c.seed("held-out"), dom)
+    held = np.array([t.goal for t in held_out_tasks(run.goals, c.gpi.gpi_held_out, c.seed("held-out"), dom)],
+                    np.int64)
     hs = held[:, 1] * dom.width + held[:, 0]
     nh = len(hs)
     P = transition_model(c.theory.model_samples, c.seed("model"), dom, rd)
 
     _, opt = value_iteration(P, hs, q.gamma, rd)
-    opt_gain, opt_se = _mean_se(evaluate(opt, hs, c.seeds("optimal", nh), c.gpi.gpi_eval_episodes,
+    opt_gain, opt_se = mean_se(evaluate(opt, hs, c.seeds("optimal", nh), c.gpi.gpi_eval_episodes,
                                          q, rd, dom))
 
     sizes = np.zeros((nd, ne), np.int64)
@@ -193,7 +170,7 @@ def gpi_run(c, run) -> GPIRun:
     mc_se = np.zeros_like(mc)
     for i, delta in enumerate(deltas):
         k = pairs["d"] == i
-        mc[k], mc_se[k] = _mean_se(evaluate(pairs["policy"][k], hs[pairs["h"][k]],
+        mc[k], mc_se[k] = mean_se(evaluate(pairs["policy"][k], hs[pairs["h"][k]],
                                             c.seeds(f"delta-{delta:g}/screen", int(k.sum())),
                                             c.gpi.gpi_screen_episodes, q, rd, dom))
     best = np.zeros((nd, ne, nh), np.int64)
@@ -209,11 +186,11 @@ def gpi_run(c, run) -> GPIRun:
     gpi_gain, gpi_se, best_gain, best_se, same = (np.zeros((nd, ne, nh)) for _ in range(5))
     free = dom.free_states
     for i, (d, delta) in enumerate(zip(dix, deltas)):
-        g, s = _mean_se(evaluate(pol_gpi[i].reshape(-1, S), goal_runs,
+        g, s = mean_se(evaluate(pol_gpi[i].reshape(-1, S), goal_runs,
                                  c.seeds(f"delta-{delta:g}/gpi", ne * nh), c.gpi.gpi_eval_episodes, q, rd, dom))
         gpi_gain[i], gpi_se[i] = g.reshape(ne, nh), s.reshape(ne, nh)
         bp = np.stack([run.library(d, e).policies[best[i, e]] for e in range(ne)])  # e x h x S
-        g, s = _mean_se(evaluate(bp.reshape(-1, S), goal_runs,
+        g, s = mean_se(evaluate(bp.reshape(-1, S), goal_runs,
                                  c.seeds(f"delta-{delta:g}/best", ne * nh), c.gpi.gpi_eval_episodes, q, rd, dom))
         best_gain[i], best_se[i] = g.reshape(ne, nh), s.reshape(ne, nh)
         same[i] = (bp[..., free] == pol_gpi[i][..., free]).mean(axis=-1)
@@ -224,7 +201,7 @@ def gpi_run(c, run) -> GPIRun:
     ee, hh = np.repeat(np.arange(ne), nh), np.tile(np.arange(nh), ne)
     curve = np.zeros((len(METHODS), nd, ne, K))
     early, end, whole = (np.zeros((len(METHODS), nd, ne, nh)) for _ in range(3))
-    tail = end_slice(K)
+    tail = slice(*end_window(K))
 
     def keep(m, i, gains):
         g = gains.reshape(ne, nh, K)

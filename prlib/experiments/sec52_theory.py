@@ -25,24 +25,13 @@ import numpy as np
 
 from .. import theory
 from ..config import PRQParams, QParams, Readings, ReuseParams
-from ..domain import OFFICE, Task
+from ..domain import OFFICE, held_out_tasks
 from ..reuse import prq
 from .base import Result, experiment
 from .sec63_plpr import PLPRRun, plpr, tasks
 
 #: Draws of :func:`prlib.theory.eta_exact_estimator` per execution (ours).
 EXACT_DRAWS = 200
-
-
-def held_out_tasks(known, n: int, seed: int, domain=OFFICE) -> list[Task]:
-    """``n`` new tasks for Theorem 3: room cells that are no goal of ``known``,
-    drawn uniformly without replacement, named ``new00`` ..."""
-    taken = {tuple(t.goal) for t in known}
-    cells = [c for r in range(domain.n_rooms) for c in domain.room_cells(r) if c not in taken]
-    if not 1 <= n <= len(cells):
-        raise ValueError(f"n_held_out: must be an integer in [1, {len(cells)}], got {n}")
-    pick = np.random.default_rng(seed).choice(len(cells), size=n, replace=False)
-    return [Task(cells[i], name=f"new{k:02d}", domain=domain) for k, i in enumerate(sorted(pick))]
 
 
 def _theta(c) -> tuple[QParams, ReuseParams]:
@@ -77,7 +66,7 @@ class Optimal(Result):
         return slice(self.n_tasks, len(self.goals))
 
 
-@experiment("sec52/optimal", result=Optimal, modules=("theory",),
+@experiment("sec52/optimal", result=Optimal, modules=("theory", "experiments/sec63_plpr"),
             reads=("q.gamma", "q.horizon", "plpr.n_tasks", "plpr.task_seed", "theory.n_held_out",
                    "theory.optimal_episodes", "theory.model_samples", "readings.wall",
                    "readings.gain"))

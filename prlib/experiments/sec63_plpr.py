@@ -18,6 +18,7 @@ from ..domain import OFFICE, task_distribution
 from ..exploration import learn, strategy
 from ..library import PolicyLibrary, plpr_step, room_counts
 from ..progress import progress
+from ..results import delta_index
 from .base import Result, experiment
 
 
@@ -71,10 +72,7 @@ class PLPRRun(Result):
 
     def index(self, delta: float) -> int:
         """The position of ``delta`` in :attr:`deltas`."""
-        hit = np.nonzero(np.isclose(self.deltas, float(delta)))[0]
-        if not len(hit):
-            raise ValueError(f"delta: {delta} is not one of this run's deltas {self.deltas.tolist()}")
-        return int(hit[0])
+        return delta_index(self.deltas, delta)
 
     def final_size(self, delta: float) -> np.ndarray:
         """The final library size of every execution at ``delta`` (executions,)."""

@@ -21,7 +21,7 @@ from .. import kernels
 from ..checks import check_float, check_int
 from ..config import QParams, Readings
 from ..domain import MOVES, OFFICE, Domain
-from ..exploration import dynamics
+from ..exploration import dynamics, one_blas_thread
 from .definitions import goal_states
 from .estimators import policy_gain
 
@@ -56,6 +56,7 @@ def transition_model(samples: int, seed: int, domain: Domain = OFFICE,
     return P
 
 
+@one_blas_thread
 def value_iteration(P: np.ndarray, goal_states, gamma: float = QParams().gamma,
                     readings: Readings = Readings(), tol: float = 1e-8,
                     max_iter: int = 2000) -> tuple[np.ndarray, np.ndarray]:
