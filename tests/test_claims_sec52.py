@@ -27,7 +27,8 @@ def make(deltas=(0.25, 0.5), **over) -> Theorems:
               uncovered=f(0, NE), outside=f(10, NE), t2_eta_strict=f(0.99), t2_eta_median=f(0.99),
               t2_level_strict=2 * 0.99 * np.array(deltas), t2_level_median=2 * 0.99 * np.array(deltas),
               t2_basis_strict=f(1.0, NE), t2_basis_median=f(1.0, NE), W_omega=f(0.3, NE, NH),
-              eta3=f(0.9, NE, NH), bound=f(0.1, NE, NH), holds=np.ones((nd, NE, NH), bool),
+              eta3=f(0.9, NE, NH), optimal3=f(1.0, NE, NH), bound=f(0.1, NE, NH),
+              holds=np.ones((nd, NE, NH), bool),
               bound_eta1=f(0.12, NE, NH), holds_eta1=np.ones((nd, NE, NH), bool))
     kw.update(over)
     return Theorems(**kw)
@@ -145,12 +146,16 @@ def test_c15_premises_not_met_says_where_eq8_held_anyway_and_where_it_failed():
     r = sec52.c15(th)
     assert r["verdict"] == "premises not met"
     assert "Eq. 8 held anyway (≥ 95 % of the held-out runs) at δ = 0.25 and failed at δ = 0.5" in r["evidence"]
-    # Theorem 3 holds for any eta: with delta-Basis-Libraries and PLPR's PRQ-Learning not
-    # properly executed, the premise still holds and the bound decides
+    # Theorem 3 holds for any eta of the held-out runs: PLPR's own executions with a low
+    # eta do not break its premise; a held-out run whose policy is not optimal does
     th = make()
     for d in range(2):
         with_(th, "eta", d, (0, 0), 0.5)
     assert v15(th) == "reproduced"
+    for d in range(2):
+        with_(th, "optimal3", d, (0, 0), 0.8)
+    assert v15(th) == "premises not met"
+    assert "optimal in at most" in sec52.c15(th)["evidence"]
     assert "a δ-Basis-Library in at most 0 %" in sec52.c15(make(basis_i=np.zeros((2, NE), bool)))["evidence"]
 
 

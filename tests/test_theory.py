@@ -495,7 +495,7 @@ def test_held_out_tasks_are_new_room_cells():
     assert len(cells) == 15 and not cells & {t.goal for t in known}
     assert all(t.room >= 0 for t in new)
     assert [t.goal for t in held_out_tasks(known, 15, 3)] == [t.goal for t in new]
-    with pytest.raises(ValueError, match=r"n_held_out: must be an integer in \[1, "):
+    with pytest.raises(ValueError, match=r"n_held_out: must be an integer \[1, 136\]"):
         held_out_tasks(known, 10 ** 6, 3)
 
 

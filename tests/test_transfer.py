@@ -208,21 +208,6 @@ def test_bad_input(call, match):
 
 
 # ------------------------------------------------------------------ the experiment's held-out tasks
-def test_held_out():
-    from prlib.experiments.beyond_gpi import held_out
-
-    goals = np.array([OFFICE.room_cells(r)[0] for r in range(OFFICE.n_rooms)])
-    h = held_out(goals, 30, 7)
-    cells = {tuple(c) for c in h}
-    assert len(cells) == 30
-    assert not cells & {tuple(g) for g in goals}
-    assert all(OFFICE.room_of(c) >= 0 for c in cells)
-    assert np.array_equal(h, held_out(goals, 30, 7))
-    n_free = sum(len(OFFICE.room_cells(r)) for r in range(OFFICE.n_rooms)) - len(goals)
-    with pytest.raises(ValueError, match="n: must be"):
-        held_out(goals, n_free + 1, 7)
-
-
 # ------------------------------------------------------------------ the findings' rules
 def _run(gpi_early, prq_early, ne=4, nh=3, K=10, noise=0.0):
     """A hand-made GPIRun: constant gains per method, plus a +-noise pattern over executions."""

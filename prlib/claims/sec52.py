@@ -105,10 +105,13 @@ def theorem3(th) -> dict:
         holds = np.asarray(th.holds[d], dtype=bool)
         weak = ~(np.nan_to_num(e3, nan=-1.0) >= WEAK_ETA)  # NaN: no confidence at all
         c = t1[float(delta)]
+        opt3 = np.asarray(th.optimal3[d], dtype=float)
+        optimal_share = float(np.mean(np.nan_to_num(opt3) >= 1 - THEORY_TOL))
         out[float(delta)] = {
             "fraction": float(holds.mean()), "fraction_eta1": float(np.mean(th.holds_eta1[d])),
             "holds": bool(holds.mean() >= 1 - THEORY_TOL),
-            "premise": bool(c["result"]["holds"]),
+            "premise": bool(c["result"]["holds"] and optimal_share == 1.0),
+            "optimal_share": optimal_share,
             "basis_fraction": c["result"]["basis_fraction"], "fraction_proper": c["i"]["fraction_proper"],
             "eta_median": float(np.nanmedian(e3)) if np.isfinite(e3).any() else float("nan"),
             "eta_nan": int(np.isnan(e3).sum()), "eta_below_half": float(weak.mean()),
@@ -193,7 +196,9 @@ def c15(th) -> dict:
     measurable fails).  At each delta:
 
     * the premise: the libraries reused are delta-Basis-Libraries, in every execution
-      (C14's result; Theorem 3 holds for any confidence eta, which enters the bound);
+      (C14's result), and every held-out run is properly executed with its own confidence
+      eta (Definition 10: eta enters the bound, and the learned policy must be optimal:
+      W_Pi >= 0.95 W*, as in C14);
     * the bound holds if W_Omega > eta delta W* in at least 95 % of the held-out runs.
 
     If the premise holds at some delta: "reproduced" if the bound holds at every such
@@ -208,7 +213,7 @@ def c15(th) -> dict:
              f"{v['eta_median']:.2f}; η < 0.5 or not measurable in {_pc(v['eta_below_half'])}, the "
              f"others pass in {_pc(v['fraction_eta_at_least_half'])}), > δW* (η = 1) in "
              f"{_pc(v['fraction_eta1'])}; premise: δ-basis in {_pc(v['basis_fraction'])} of the "
-             f"executions" for d, v in t3.items()]
+             f"executions, optimal in {_pc(v['optimal_share'])} of the runs" for d, v in t3.items()]
     if tested:
         verdict, passed, note = judge({"rule": {f"Eq. 8 in ≥ 95 % at δ = {_d(d)}": t3[d]["holds"]
                                                 for d in tested}})
@@ -219,9 +224,11 @@ def c15(th) -> dict:
         held = [_d(d) for d, v in t3.items() if v["holds"]]
         failed = [_d(d) for d, v in t3.items() if not v["holds"]]
         best = max(t3.values(), key=lambda v: v["basis_fraction"])
+        opt = max(t3.values(), key=lambda v: v["optimal_share"])
         evidence = ("the premise holds at no δ (a δ-Basis-Library in at most "
-                    f"{_pc(best['basis_fraction'])} of the executions); Eq. 8 held anyway (≥ 95 % of "
-                    "the held-out runs) at "
+                    f"{_pc(best['basis_fraction'])} of the executions; the learned policy within 5 % of "
+                    f"optimal in at most {_pc(opt['optimal_share'])} of the held-out runs); Eq. 8 held "
+                    "anyway (≥ 95 % of the held-out runs) at "
                     + (f"δ = {', '.join(held)}" if held else "no δ")
                     + (f" and failed at δ = {', '.join(failed)}" if failed else "")
                     + ". " + "; ".join(parts) + ".")

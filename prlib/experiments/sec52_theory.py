@@ -284,7 +284,8 @@ class Theorems(Result):
     [delta, execution] (NaN where the level exceeds 1).
 
     Theorem 3 on the held-out runs [delta, execution, held-out task]: ``W_omega``,
-    ``eta3`` (each run's own eta), ``bound`` = eta delta W* (NaN without eta),
+    ``eta3`` (each run's own eta), ``optimal3`` (W_Pi / W*: Definition 10 asks the
+    learned policy to be optimal), ``bound`` = eta delta W* (NaN without eta),
     ``holds`` (False without eta), ``bound_eta1`` = delta W*, ``holds_eta1``.
     """
 
@@ -322,6 +323,7 @@ class Theorems(Result):
     t2_basis_median: np.ndarray
     W_omega: np.ndarray
     eta3: np.ndarray
+    optimal3: np.ndarray
     bound: np.ndarray
     holds: np.ndarray
     bound_eta1: np.ndarray
@@ -391,6 +393,7 @@ def theorems(c, run: PLPRRun, opt: Optimal, M: ReuseMatrix, a: Audit, h: HeldOut
     # Theorem 3 on the held-out runs
     eta3 = theory.proper_execution(h.W_max_hat, h.W_max_learn, h.W_pi_hat, h.W_pi)
     Wh = np.broadcast_to(Ws[opt.held_out][None, None, :], eta3.shape)
+    optimal3 = theory.optimality(h.W_pi, Wh)
     bound, holds, bound1, holds1 = (np.zeros(eta3.shape) for _ in range(4))
     for d, delta in enumerate(run.deltas):
         bound[d], holds[d] = theory.theorem3_runs(h.W_omega[d], eta3[d], delta, Wh[d])
@@ -399,5 +402,5 @@ def theorems(c, run: PLPRRun, opt: Optimal, M: ReuseMatrix, a: Audit, h: HeldOut
                     rooms=opt.rooms[:n], asym=np.array([asym[k] for k in Theorems.ASYM]),
                     sd=float(M.sd), **{k: (v.astype(bool) if k in ("basis_i", "basis_ii") else v)
                                        for k, v in per_de.items()},
-                    W_omega=h.W_omega, eta3=eta3, bound=bound, holds=holds.astype(bool),
+                    W_omega=h.W_omega, eta3=eta3, optimal3=optimal3, bound=bound, holds=holds.astype(bool),
                     bound_eta1=bound1, holds_eta1=holds1.astype(bool))
