@@ -1,6 +1,8 @@
 """The C14/C15 rules (prlib.claims.sec52) on hand-made Theorems results: each branch
 (reproduced, not reproduced, premises not met) and each premise's threshold, passed
 and failed by a hand-picked margin."""
+import re
+
 import numpy as np
 import pytest
 
@@ -155,8 +157,9 @@ def test_c15_premises_not_met_says_where_eq8_held_anyway_and_where_it_failed():
     for d in range(2):
         with_(th, "optimal3", d, (0, 0), 0.8)
     assert v15(th) == "premises not met"
-    assert "optimal in at most" in sec52.c15(th)["evidence"]
-    assert "a δ-Basis-Library in at most 0 %" in sec52.c15(make(basis_i=np.zeros((2, NE), bool)))["evidence"]
+    assert re.search(r"of optimal in 9\d % of the held-out runs at best", sec52.c15(th)["evidence"])
+    assert "δ-Basis-Libraries in 0 % of the executions at best" in sec52.c15(
+        make(basis_i=np.zeros((2, NE), bool)))["evidence"]
 
 
 def test_c15_reports_the_weak_bounds_and_the_eta_1_form():

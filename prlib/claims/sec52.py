@@ -225,9 +225,9 @@ def c15(th) -> dict:
         failed = [_d(d) for d, v in t3.items() if not v["holds"]]
         best = max(t3.values(), key=lambda v: v["basis_fraction"])
         opt = max(t3.values(), key=lambda v: v["optimal_share"])
-        evidence = ("the premise holds at no δ (a δ-Basis-Library in at most "
-                    f"{_pc(best['basis_fraction'])} of the executions; the learned policy within 5 % of "
-                    f"optimal in at most {_pc(opt['optimal_share'])} of the held-out runs); Eq. 8 held "
+        evidence = ("the premise holds at no δ (δ-Basis-Libraries in "
+                    f"{_pc(best['basis_fraction'])} of the executions at best, learned policies within 5 % "
+                    f"of optimal in {_pc(opt['optimal_share'])} of the held-out runs at best); Eq. 8 held "
                     "anyway (≥ 95 % of the held-out runs) at "
                     + (f"δ = {', '.join(held)}" if held else "no δ")
                     + (f" and failed at δ = {', '.join(failed)}" if failed else "")
