@@ -253,7 +253,7 @@ class GPIParams(_Section):
     gpi_eval_episodes: int = _f(2000, "int", 2)
     """Episodes of each evaluation without learning (GPI's policy, the best library policy)."""
     gpi_early: int = _f(100, "int", 1)
-    """"The first episodes" of a learning curve."""
+    """"The first episodes" of a learning curve (all K of them when K is shorter)."""
     gpi_window: int = _f(50, "int", 1)
     """Trailing moving average of Fig. B2's curves, in episodes."""
 
@@ -289,9 +289,6 @@ class Config(_Section):
         if self.plpr.shown_execution >= self.runs:
             raise ValueError(f"shown_execution: must be an integer in [0, {self.runs - 1}] "
                              f"(one of the {self.runs} runs), got {self.plpr.shown_execution}")
-        if self.gpi.gpi_early > self.q.episodes:
-            raise ValueError(f"gpi_early: must be an integer in [1, {self.q.episodes}] (the episodes), "
-                             f"got {self.gpi.gpi_early}")
 
     def flat(self) -> dict:
         """The flat ``key: value`` form of params files (lists for tuples)."""

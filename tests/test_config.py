@@ -129,7 +129,6 @@ def test_make_reproduce_refuses_bad_params(tmp_path):
     ({"deltas": [0.25, 0.25]}, r"deltas: 0.25 appears twice"),
     ({"strategies": ["random", "random"]}, r"strategies: 'random' appears twice"),
     ({"shown_execution": 10}, r"shown_execution: must be an integer in \[0, 9\]"),
-    ({"gpi_early": 3000}, r"gpi_early: must be an integer in \[1, 2000\]"),
 ])
 def test_cross_field_and_duplicate_values_are_refused(params, message):
     with pytest.raises(ConfigError, match=message):
