@@ -144,7 +144,9 @@ def test_streams_are_named_after_the_experiment(tmp_path, monkeypatch):
 def test_every_stream_of_a_smoke_reproduction_is_distinct(tmp_path, monkeypatch):
     """Run every experiment at the smoke scale from an empty cache, recording the
     streams each one draws: no name is drawn twice (two draws of one stream would
-    correlate estimates the text treats as independent)."""
+    correlate estimates the text treats as independent).  Under another reading an
+    experiment draws the same names on purpose (common random numbers: a reading's
+    effect is not drowned in other noise); that is one draw per configuration."""
     monkeypatch.setenv("PRLIB_CACHE", str(tmp_path))
     cfg = config.load(config.Path(base.PKG.parent / "params" / "smoke.yaml"))
     with warnings.catch_warnings(), streams.recording() as names:

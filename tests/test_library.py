@@ -338,3 +338,12 @@ def test_plpr_readings_runs_the_two_alternatives():
     # from another reading, the flips go back to the default one
     other = exp.plpr_readings(cfg.with_readings(nu_sec63=0.05))
     assert list(other) == ["nu_sec63=0.05", "nu_sec63=0.05+w_omega=greedy", "default"]
+
+
+def test_run_accessors_take_a_delta_index_and_refuse_a_delta_value():
+    run = exp.plpr(tiny())
+    assert len(run.library(run.index(1.0), 0)) == run.lib_size[run.index(1.0), 0, -1]
+    with pytest.raises(ValueError, match=r"^d: a delta index in \[0, 2\], got the value 1.0"):
+        run.library(1.0, 0)
+    with pytest.raises(ValueError, match=r"^e \(execution\): must be an integer \[0, 1\]"):
+        run.members(0, 5)

@@ -13,6 +13,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..checks import check_int
 from ..config import ReuseParams
 from ..domain import OFFICE, task_distribution
 from ..exploration import learn, strategy
@@ -82,9 +83,18 @@ class PLPRRun(Result):
         """The gain of every task at ``delta`` in performance order (executions x tasks)."""
         return self.gain[self.index(delta)]
 
+    def _at(self, d, e) -> tuple[int, int]:
+        """A delta index and an execution, checked (a delta value is refused: 1 vs 1.0)."""
+        if isinstance(d, (float, np.floating)):
+            raise ValueError(f"d: a delta index in [0, {len(self.deltas) - 1}], got the value {d}; "
+                             f"use run.index({d}) for the index of a delta")
+        nd, ne = self.added.shape[:2]
+        return check_int("d (delta index)", d, 0, nd - 1), check_int("e (execution)", e, 0, ne - 1)
+
     def members(self, d: int, e: int) -> tuple[np.ndarray, np.ndarray]:
         """Positions (in execution e's order) whose policy joined the final library at
         delta index d, and their task indices."""
+        d, e = self._at(d, e)
         pos = np.nonzero(self.added[d, e])[0]
         return pos, self.order[e, pos]
 

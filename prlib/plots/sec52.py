@@ -9,6 +9,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..claims.sec52 import THEORY_TOL
 from .style import save
 
 #: One colour per delta of Figs. 11 and 12 (Okabe-Ito blue, vermilion, bluish green).
@@ -82,7 +83,8 @@ def fig11_proper_execution(th, name: str | None = None):
         for p, dd in zip(pos, data):
             ax.scatter(p + rng.uniform(-width / 3, width / 3, len(dd)), dd, s=3, color=c, alpha=0.4, lw=0)
         ax.plot([], [], "s", color=c, alpha=0.7, label=label)
-    ax.axhline(0.95, color="k", lw=0.9, ls="--", label="η = 0.95 (\"confidence 1\", 5 % tolerance)")
+    ax.axhline(1 - THEORY_TOL, color="k", lw=0.9, ls="--",
+               label=f"η = {1 - THEORY_TOL:g} (\"confidence 1\", {100 * THEORY_TOL:g} % tolerance)")
     ax.set_xticks(np.arange(len(deltas)), [f"δ = {d:g}" for d in deltas])
     ax.set_ylim(-0.02, 1.02)
     ax.set_ylabel("η (largest confidence for which Eq. 7 holds)")
