@@ -19,7 +19,10 @@ import time
 from pathlib import Path
 
 from . import config
-from .paths import BUILD, FIGURES, PARAMS, ROOT, run_name
+from .claims import merge, sections_dir, show, table
+from .experiments import readings as R
+from .paths import BUILD, FIGURES, PARAMS, ROOT, output_for, run_name
+from .results import save_json
 
 NOTEBOOKS = ROOT / "notebooks"
 README = ROOT / "README.md"
@@ -41,8 +44,6 @@ def overrides(cfg) -> dict:
 
 
 def update_readme(records: list[dict], extra: dict | None = None) -> None:
-    from .claims import table
-
     text = README.read_text()
     if TABLE_START not in text or TABLE_END not in text:
         return
@@ -90,8 +91,6 @@ def _execute(nb: Path, target: Path, params: dict, label: str) -> float:
     """Execute one notebook into ``target`` (a temporary file, then renamed); its seconds."""
     import papermill as pm
 
-    from .claims import sections_dir
-
     # A section (and its numbers) left by an earlier run must not outlive a failure of this one.
     for f in (f"{nb.name[:2]}.json", f"{nb.name[:2]}.numbers.json"):
         (sections_dir() / f).unlink(missing_ok=True)
@@ -117,10 +116,6 @@ def _lane(nbs: list, nb_out: Path, params: dict, label: str) -> dict:
 def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     """Execute the notebooks under ``cfg`` (in :data:`LANES`); returns the merged claims."""
     from concurrent.futures import ThreadPoolExecutor
-
-    from .claims import merge
-    from .paths import output_for
-    from .results import save_json
 
     paper = cfg == config.PAPER
     base = out if out is not None else (None if paper else BUILD / run_name(cfg))
@@ -153,8 +148,6 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
 
 def readings_matrix() -> int:
     """``make readings``: every reading set of :data:`prlib.experiments.readings.READING_SETS`."""
-    from .experiments import readings as R
-
     t0 = time.perf_counter()
     for name, changes, _ in R.READING_SETS:
         run(R.config_of(changes), R.folder(name), R.NOTEBOOKS, label=f" {name}")
@@ -186,8 +179,6 @@ def main(argv=None) -> int:
     except config.ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-
-    from .claims import show
 
     name = "paper" if cfg == config.PAPER else run_name(cfg)
     if name != "paper" and out is None:

@@ -16,6 +16,7 @@ from .checks import check_float, check_int
 from .config import PRQParams, QParams, Readings, ReuseParams
 from .domain import OFFICE, Domain, Task, as_task, check_policies
 from .exploration import Strategy, check_goals, dynamics, learn, threads
+from .progress import progress
 from .results import LearningResult, run_seeds
 
 #: Runs per kernel call when many runs carry their own Q (bounds memory).
@@ -41,8 +42,6 @@ def library_policies(library, domain: Domain, name: str = "library") -> np.ndarr
 
 
 def _chunked(n: int, chunk: int, desc: str):
-    from .progress import progress
-
     return progress(range(0, n, chunk), desc=desc, disable_below=2)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..results import smooth
 from .style import BAND, PAPER_STYLE, STRATEGY_COLORS, band, draw_map, save
 
 #: Display names of the strategies of Fig. 2, in the paper's words.
@@ -64,8 +65,6 @@ def fig2_exploration_baselines(res, window: int = 20, name: str | None = None):
     the 95 % CI, :func:`set_band`).  The dashed line is the paper's "almost 0.1"
     of 1-greedy (claim C2).
     """
-    from ..results import smooth
-
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for key in res.strategies:
         gains = res.of(key)

@@ -4,6 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..results import smooth
 from .style import BAND, PAPER_STYLE, STRATEGY_COLORS, band, save
 
 #: One clearly distinct colour per library (1-greedy keeps Fig. 2's).
@@ -37,8 +38,6 @@ def fig4_prq_libraries(curves: dict, window: int = 50, title: str | None = None,
     mean of ``window`` episodes, the line is the mean over runs, the band ±1 std (or the
     95 % CI, :func:`prlib.plots.set_band`).  Dashed: the paper's 0.1 and 0.25 (claim C6);
     with ``windows``, the episodes C6 reads are shaded."""
-    from ..results import smooth
-
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for g, label, color, ls in curves.values():
         g = np.asarray(g, dtype=float)
