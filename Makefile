@@ -6,7 +6,7 @@
 # on other maps and K, committed to figures/premises/; `make premises-long`: the office
 # at K = 50 000), `make report` (static HTML
 # of the executed notebooks and the API reference), `make smoke`, `make bench`,
-# `make parameters` (regenerate every notebook's parameters cell from prlib.config).
+# `make parameters` (regenerate every notebook's parameters cell from prlib.paper.config).
 PY      ?= python3
 VENV    := .venv
 BIN     := $(VENV)/bin
@@ -25,29 +25,29 @@ $(BIN)/.installed: requirements.txt pyproject.toml
 venv: $(BIN)/.installed
 
 reproduce: venv
-	$(BIN)/python -m prlib.reproduce --params $(PARAMS)
+	$(BIN)/python -m prlib.paper.reproduce --params $(PARAMS)
 
 # Notebook 08 (beyond the paper: structure on four maps, bandit rules, cost), too slow for
 # reproduce's 90 s: its executed notebook, figures and claims are committed.
 beyond-structure: venv
-	$(BIN)/python -m prlib.reproduce --params $(PARAMS) --only 08
+	$(BIN)/python -m prlib.paper.reproduce --params $(PARAMS) --only 08
 
 # The full factorial over the readings (768 sets; add SCHEDULER=tcp://host:8786 to run it on
 # a Dask cluster, unchanged), its answers and notebook 06.
 readings: venv
-	$(BIN)/python -m prlib.reproduce --readings --params $(PARAMS) $(if $(SCHEDULER),--scheduler $(SCHEDULER),)
+	$(BIN)/python -m prlib.paper.reproduce --readings --params $(PARAMS) $(if $(SCHEDULER),--scheduler $(SCHEDULER),)
 
 factorial: readings
 
 # The factorial's best-fit and most-claims sets at 100 repetitions (after make readings).
 readings-100: venv
-	$(BIN)/python -m prlib.reproduce --readings-100
+	$(BIN)/python -m prlib.paper.reproduce --readings-100
 
 premises: venv
-	$(BIN)/python -m prlib.reproduce --premises
+	$(BIN)/python -m prlib.paper.reproduce --premises
 
 premises-long: venv
-	$(BIN)/python -m prlib.reproduce --premises-long
+	$(BIN)/python -m prlib.paper.reproduce --premises-long
 
 # The held-out implementation (heldout/, docs/heldout.md) against prlib's key numbers under
 # the default, wall=endpoint, noise=along and noise=after: figures/readings/heldout.json.
@@ -55,16 +55,16 @@ heldout: venv
 	$(BIN)/python -m heldout.compare
 
 report: venv
-	$(BIN)/python -m prlib.report
+	$(BIN)/python -m prlib.paper.report
 
 smoke: venv
-	$(BIN)/python -m prlib.reproduce --params smoke
+	$(BIN)/python -m prlib.paper.reproduce --params smoke
 
 test: venv
 	$(BIN)/python -m pytest -q
 
 parameters: venv
-	$(BIN)/python -m prlib.parameters
+	$(BIN)/python -m prlib.paper.parameters
 
 bench: venv
 	$(BIN)/python benchmarks/bench_reference.py

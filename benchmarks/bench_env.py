@@ -30,7 +30,7 @@ import numpy as np
 
 import prlib.envs  # noqa: F401  (registers prlib/Office-v0)
 from prlib import kernels
-from prlib.config import QParams
+from prlib.paper.config import QParams
 from prlib.domain import OFFICE, task
 from prlib.exploration import Strategy, learn, threads
 

@@ -5,7 +5,7 @@ Every experiment of notebooks 01-05 is run once at the paper's scale under the d
 readings, from an empty cache (``PRLIB_CACHE`` pointed at a temporary folder), in
 dependency order, each timed alone.  An experiment's cache key holds only the readings
 it (and what it builds on) reads, so over the 768 reading sets of
-:data:`prlib.experiments.factorial.FACTORS` it runs once per distinct value of those
+:data:`prlib.paper.experiments.factorial.FACTORS` it runs once per distinct value of those
 readings: its projected cost is its time times that count.  The engine's speed on the
 Fig. 2 workload is measured before and after, so the timings can be scaled to an idle
 machine (``--reference``: steps/s of an idle run of the same row, README's table).
@@ -41,10 +41,10 @@ def main(argv=None) -> int:
     os.environ.setdefault("PRLIB_CACHE", tempfile.mkdtemp(prefix="prlib-bench-factorial-"))
     os.environ.setdefault("PRLIB_PROGRESS", "0")
     import bench_engine as be
-    from prlib import config
-    from prlib.experiments import factorial as F
-    from prlib.experiments import sec6_baselines as b, sec61_pi_reuse as s61, sec62_prq as s62
-    from prlib.experiments import sec63_plpr as s63, sec52_theory as s52
+    from prlib.paper import config
+    from prlib.paper.experiments import factorial as F
+    from prlib.paper.experiments import sec6_baselines as b, sec61_pi_reuse as s61, sec62_prq as s62
+    from prlib.paper.experiments import sec63_plpr as s63, sec52_theory as s52
 
     order = [b.fig2, s61.sources, s62.past, s62.past_check, s62.reuse_gains, s62.prq, s62.prq_nu_alt,
              s62.checkpoints, s62.lockin, s63.orders, s63.plpr, s63.scratch]

@@ -17,7 +17,7 @@ Prints, in one run, environment steps per second for
   episode length over many runs agree with the engine's (a two-sample z test
   on independent seeds), and with the same seeds its episode lengths match;
   and the same-seeds check for the Python loop (run on a Python SplitMix64);
-* ``build/timings.json`` (written by ``python -m prlib.reproduce``, untracked): the wall
+* ``build/timings.json`` (written by ``python -m prlib.paper.reproduce``, untracked): the wall
   time of every notebook and in total.
 
 Each implementation is one function returning ``(steps, seconds)``, as in
@@ -45,9 +45,9 @@ import bench_engine as be  # benchmarks/ is sys.path[0] when run as a script
 import bench_env
 from prlib.domain import OFFICE, Domain, task
 from prlib import kernels as K
-from prlib.config import PRQParams, QParams, ReuseParams
+from prlib.paper.config import PRQParams, QParams, ReuseParams
 from prlib.exploration import learn, q_learning, strategy
-from prlib.paths import BUILD as OUTPUTS  # build/ of the checkout (this file has its own BUILD)
+from prlib.paper.paths import BUILD as OUTPUTS  # build/ of the checkout (this file has its own BUILD)
 from prlib.results import run_seeds
 from prlib.reuse import pi_reuse, prq_learning
 

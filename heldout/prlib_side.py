@@ -2,9 +2,9 @@
 
 This is the only file of ``heldout/`` that imports prlib.  For a reading set it runs
 (through prlib's cache) the experiments of notebooks 01, 03 and 04 under
-``prlib.config.PAPER.with_readings(**changes)`` and returns every key number of the
+``prlib.paper.config.PAPER.with_readings(**changes)`` and returns every key number of the
 readings matrix with its per-run values, measured with the claims modules' own
-definitions (``prlib.claims.sec6``, ``sec62``, ``sec63``; their ``numbers()`` give the
+definitions (``prlib.paper.claims.sec6``, ``sec62``, ``sec63``; their ``numbers()`` give the
 means, checked equal here).
 """
 from __future__ import annotations
@@ -15,20 +15,20 @@ import numpy as np
 def prlib_goals() -> list:
     """The 50 goal cells (x, y) of prlib's task distribution of Fig. 6 (``task_seed``):
     the one input the held-out side takes from prlib, as data."""
-    from prlib.config import PAPER
-    from prlib.experiments import sec63_plpr
+    from prlib.paper.config import PAPER
+    from prlib.paper.experiments import sec63_plpr
 
     return [[int(v) for v in t.goal] for t in sec63_plpr.tasks(PAPER)]
 
 
 def prlib_numbers(changes: dict) -> dict:
     """``{key: [per-run values]}`` of prlib under the readings ``changes``."""
-    from prlib.claims import sec6, sec62, sec63
-    from prlib.claims.sec62 import _early_end
-    from prlib.claims.sec6 import _windows
-    from prlib.claims.sec63 import SHORT, _end, _plpr_end
-    from prlib.config import PAPER
-    from prlib.experiments import sec6_baselines, sec62_prq, sec63_plpr
+    from prlib.paper.claims import sec6, sec62, sec63
+    from prlib.paper.claims.sec62 import _early_end
+    from prlib.paper.claims.sec6 import _windows
+    from prlib.paper.claims.sec63 import SHORT, _end, _plpr_end
+    from prlib.paper.config import PAPER
+    from prlib.paper.experiments import sec6_baselines, sec62_prq, sec63_plpr
 
     cfg = PAPER.with_readings(**changes)
     out = {}

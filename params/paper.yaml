@@ -1,4 +1,4 @@
-# The paper's settings (Fernández & Veloso 2013), one key per field of prlib.config.Config.
+# The paper's settings (Fernández & Veloso 2013), one key per field of prlib.paper.config.Config.
 # Every notebook's parameters cell is this file; papermill overrides from other files.
 # -- every experiment
 seed: 2013               # root of every named random stream (ours; the paper gives none)

@@ -3,7 +3,7 @@ names the parameter, what was given and what is allowed.
 
 Hand-written rather than a validation library (pydantic, say): the sections are
 frozen dataclasses whose fields already carry their kind and range
-(:mod:`prlib.config`), most inputs are numpy arrays (shapes, dtypes, finiteness),
+(:mod:`prlib.paper.config`), most inputs are numpy arrays (shapes, dtypes, finiteness),
 which such libraries do not check, and their messages span several lines.
 """
 from __future__ import annotations

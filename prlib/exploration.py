@@ -4,7 +4,7 @@ Epsilon follows the **paper's convention**: epsilon is the probability of the
 *greedy* action ("1-greedy" is fully greedy); it starts at 0 and grows by
 ``eps_step`` per episode.  Boltzmann draws P(a) proportional to
 exp(tau Q(s, a)), tau from 0, + ``tau_step`` per episode
-(:class:`prlib.config.ExplorationParams`).  The episode loop is
+(:class:`prlib.paper.config.ExplorationParams`).  The episode loop is
 :func:`prlib.kernels.learn_runs`; :func:`learn` is its one entry.
 """
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 from . import kernels
 from .checks import (PrlibError, check_array, check_choice, check_float, check_int, check_integers,
                      check_memory, check_seeds, show)
-from .config import ExplorationParams, QParams, Readings, checked
+from .settings import ExplorationParams, QParams, Readings, checked
 from .domain import OFFICE, Domain, Task, as_task, check_policies
 from .results import LearningResult, run_seeds
 

@@ -2,7 +2,7 @@
 
 W_max is the largest W_i of the *library* policies in PRQ-Learning's table,
 never the new policy's own W_0 (else nothing is ever added for delta <= 1);
-W_Omega follows the ``w_omega`` reading (:class:`prlib.config.Readings`):
+W_Omega follows the ``w_omega`` reading (:class:`prlib.paper.config.Readings`):
 Table 2's running mean W_0, or the gain of the learned policy followed
 greedily for ``w_eval_episodes`` more episodes without learning.  Eq. 6 is
 strict.  A task met with an empty library is learned with the ``first_task``
@@ -18,12 +18,11 @@ import numpy as np
 
 from . import streams
 from .checks import PrlibError, check_array, check_delta, check_int, check_seeds, show
-from .config import ExplorationParams, PRQParams, QParams, Readings, ReuseParams, checked
+from .settings import ExplorationParams, PRQParams, QParams, Readings, ReuseParams, checked
 from .domain import MAPS, OFFICE, Domain, Task, as_task, check_domain, check_policies, load_map, same_map
-from .experiments.base import Result
 from .exploration import learn, strategy
 from .progress import progress
-from .results import ResultFileError, delta_index, end_window, load_npz, run_seeds, save_npz
+from .results import Result, ResultFileError, delta_index, end_window, load_npz, run_seeds, save_npz
 from .reuse import check_policy, evaluate, prq
 
 
@@ -236,7 +235,7 @@ class PLPRRun(Result):
     (NaN unless ``w_omega = "greedy"``); ``added`` whether Eq. 6 stored the
     policy; ``lib_size`` the library size after the task; ``policy`` the learned
     policy (... x S).  ``deltas`` (nd,), ``order`` (executions x tasks) and
-    ``goals`` (tasks x 2) as in :class:`prlib.experiments.sec63_plpr.Orders`; ``grid`` the
+    ``goals`` (tasks x 2) as in :class:`prlib.paper.experiments.sec63_plpr.Orders`; ``grid`` the
     map's symbols (:attr:`prlib.domain.Domain.grid`), so a run knows its domain;
     ``omega_end`` the share of the task's last K / 10 episodes that chose Pi_Omega (1 for a
     task learned from scratch; PRQ-Learning's lock-out when below 1/2).
@@ -342,7 +341,7 @@ def plpr_sequence(goals, deltas, runs, seed: int = 0, domain: Domain = OFFICE, q
                   seeds: Callable | None = None, rule: str | None = None, rule_c: float = 0.0,
                   n_threads: int | None = None) -> PLPRRun:
     """PLPR (Table 3) over a task sequence, from an empty library, once per delta and
-    execution: the loop of Sec. 6.3's experiment (:func:`prlib.experiments.sec63_plpr.plpr`).
+    execution: the loop of Sec. 6.3's experiment (:func:`prlib.paper.experiments.sec63_plpr.plpr`).
 
     ``goals`` (tasks x 2) are the tasks' goal cells on ``domain``; ``runs`` is the number
     of executions (each performs the tasks in its own random order, stream

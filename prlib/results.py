@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import os
 import tempfile
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -282,3 +283,20 @@ def _json_default(o):
     if isinstance(o, np.ndarray):
         return o.tolist()
     raise TypeError(f"not JSON serialisable: {type(o).__name__}")
+
+
+class Result:
+    """Base of the typed results: dataclasses of arrays, strings and numbers, saved as ``.npz``."""
+
+    def arrays(self) -> dict:
+        return {f.name: np.asarray(getattr(self, f.name)) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_arrays(cls, a: dict):
+        kw = {}
+        for f in dataclasses.fields(cls):
+            if f.name not in a:
+                raise ResultFileError(f"{cls.__name__}: the cached file has no {f.name!r}")
+            v = a[f.name]
+            kw[f.name] = v.item() if v.ndim == 0 else v
+        return cls(**kw)

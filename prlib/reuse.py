@@ -14,7 +14,7 @@ import numpy as np
 from . import kernels
 from .checks import (PrlibError, check_array, check_choice, check_float, check_int, check_integers,
                      check_memory, check_seeds, show)
-from .config import PRQParams, QParams, Readings, ReuseParams, checked
+from .settings import PRQParams, QParams, Readings, ReuseParams, checked
 from .domain import OFFICE, Domain, Task, as_task, check_domain, check_policies, same_map
 from .exploration import Strategy, check_goals, check_run_memory, dynamics, learn, start_states, threads
 from .progress import progress

@@ -58,7 +58,7 @@ import numpy as np
 
 from . import kernels
 from .checks import PrlibError, check_array, check_float, check_int, check_model, check_seeds
-from .config import QParams, Readings, TheoryParams, checked
+from .settings import QParams, Readings, TheoryParams, checked
 from .domain import OFFICE, Domain, as_task, check_policies
 from .exploration import check_goals, dynamics, learn, strategy
 from .results import LearningResult

@@ -1,11 +1,11 @@
-"""prlib.analysis on synthetic records whose answers are known by construction."""
+"""prlib.paper.analysis on synthetic records whose answers are known by construction."""
 import itertools
 import random
 
 import numpy as np
 import pytest
 
-from prlib import analysis as A
+from prlib.paper import analysis as A
 
 FACTORS = {"wall": ("path", "endpoint"), "noise": ("xy", "along", "after"), "gain": ("h-1", "h")}
 

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from prlib.paths import ROOT
+from prlib.paper.paths import ROOT
 
 SKIP_DIRS = {".venv", ".git", ".pytest_cache", ".hypothesis"}
 
@@ -104,9 +104,9 @@ def test_plpr_sequence_on_a_map_of_ones_own(user):
         from prlib import library
         if not hasattr(library, "plpr_sequence"):
             print("MISSING"); sys.exit(0)
-        from prlib.config import QParams
+        from prlib.paper.config import QParams
         from prlib.domain import Domain
-        from prlib.experiments.sec63_plpr import PLPRRun
+        from prlib.paper.experiments.sec63_plpr import PLPRRun
         rooms = Domain.from_text("rrr-rrr\\nrrrdrrr\\nrrr-rrr\\n--d-d--\\nrrr-rrr\\nrrrdrrr\\nrrr-rrr", name="mine")
         goals = [(0, 0), (6, 0), (0, 6), (6, 6)]
         kw = {"q": QParams(episodes=100)} if "q" in inspect.signature(library.plpr_sequence).parameters else {}

@@ -10,17 +10,18 @@ import time
 import numpy as np
 import pytest
 
-from prlib import config, streams
+from prlib import streams
+from prlib.paper import config
 from prlib.checks import MEMORY_LIMIT, PrlibError
-from prlib.config import (Config, ExplorationParams, PRQParams, QParams, Readings, ReuseParams,
+from prlib.paper.config import (Config, ExplorationParams, PRQParams, QParams, Readings, ReuseParams,
                           from_flat, load)
 from prlib.domain import (OFFICE, Domain, Task, as_task, held_out_tasks, load_map, summary,
                           task_distribution)
 from prlib.envs import OfficeEnv
-from prlib.experiments import sec6_baselines
+from prlib.paper.experiments import sec6_baselines
 from prlib.exploration import learn, q_learning, strategy
 from prlib.library import PolicyLibrary, plpr, plpr_step, plpr_update, room_counts
-from prlib.paths import ROOT
+from prlib.paper.paths import ROOT
 from prlib.results import delta_index, run_seeds, save_json, smooth
 from prlib.reuse import evaluate, mean_se, pi_reuse, pi_reuse_probabilities, prq, prq_learning, reuse_runs
 from prlib.theory import (asymmetry, eta_exact_estimator, is_basis_library, min_moves, policy_gain,
@@ -418,7 +419,7 @@ def test_the_cli_answers_a_bad_input_in_one_line(args, tmp_path):
         args = ["--params", str(tmp_path / "missing.yaml")]
     elif args[0] == "--only":
         args = ["--params", str(ROOT / "params" / "smoke.yaml"), "--output", str(tmp_path / "out"), *args]
-    p = subprocess.run([sys.executable, "-m", "prlib.reproduce", *args], cwd=ROOT, capture_output=True,
+    p = subprocess.run([sys.executable, "-m", "prlib.paper.reproduce", *args], cwd=ROOT, capture_output=True,
                        text=True, env={"PATH": "/usr/bin:/bin", "PRLIB_CACHE": str(tmp_path / "cache")},
                        timeout=120)
     assert p.returncode != 0

@@ -9,15 +9,16 @@ import numpy as np
 import pytest
 from sklearn.metrics import adjusted_rand_score
 
-from prlib import config, kernels, streams
-from prlib.claims import beyond_structure as B
-from prlib.config import QParams, ReuseParams
+from prlib import kernels, streams
+from prlib.paper import config
+from prlib.paper.claims import beyond_structure as B
+from prlib.paper.config import QParams, ReuseParams
 from prlib.domain import OFFICE, ROOM, WALL, load_map, task, task_distribution
-from prlib.experiments import beyond_structure as BS
-from prlib.experiments import sec63_plpr
+from prlib.paper.experiments import beyond_structure as BS
+from prlib.paper.experiments import sec63_plpr
 from prlib.library import PLPRRun, plpr_sequence
 from prlib.maps import make_maps
-from prlib.paths import FIGURES
+from prlib.paper.paths import FIGURES
 from prlib.reuse import prq, reuse_runs
 
 SMALL = QParams(episodes=60)

@@ -1,4 +1,4 @@
-"""The tests every part of a rule is decided by (prlib.claims.rules) and the one rule
+"""The tests every part of a rule is decided by (prlib.paper.claims.rules) and the one rule
 that turns parts into a verdict: each of the three outcomes of each test, on samples
 whose outcome follows from the test's definition (means and spreads set by hand),
 and each verdict from its parts."""
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from prlib.claims import claim
-from prlib.claims import rules as R
+from prlib.paper.claims import claim
+from prlib.paper.claims import rules as R
 
 
 def sample(mean, sd=0.01, n=10, seed=0):
@@ -119,11 +119,11 @@ def test_a_claim_of_the_paper_needs_its_parts():
         claim("C1", {}, "reproduced", "e")
     with pytest.raises(ValueError, match="^reading:"):
         claim("C1", {}, "reproduced under another reading", "e", parts=[P(True)])
-    assert claim("B1", {}, "finding", "e") if "B1" in __import__("prlib.claims", fromlist=["FINDINGS"]).FINDINGS else True
+    assert claim("B1", {}, "finding", "e") if "B1" in __import__("prlib.paper.claims", fromlist=["FINDINGS"]).FINDINGS else True
 
 
 def test_a_claims_table_at_another_scale_says_so_first():
-    from prlib.claims import show, table
+    from prlib.paper.claims import show, table
     rec = claim("C1", {}, "reproduced", "e", parts=[P(True)], runs=100)
     assert table([rec]).splitlines()[0].startswith("**At 100 runs, not the paper's scale")
     assert show([rec]).columns.levels[0][0].startswith("At 100 runs, not the paper's scale")

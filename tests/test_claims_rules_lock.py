@@ -7,9 +7,9 @@ import re
 
 import pytest
 
-from prlib.claims import CLAIMS
-from prlib.claims.docs import CHANGES, LOCK, rule_hash, rule_hashes
-from prlib.claims.rules import RULES
+from prlib.paper.claims import CLAIMS
+from prlib.paper.claims.docs import CHANGES, LOCK, rule_hash, rule_hashes
+from prlib.paper.claims.rules import RULES
 
 FIELDS = ("rule hash", "old rule", "new rule", "why", "verdicts before", "verdicts after")
 
@@ -40,7 +40,7 @@ def test_every_claim_of_the_paper_has_a_locked_rule():
 
 @pytest.mark.parametrize("cid", list(CLAIMS))
 def test_a_rule_is_what_the_lock_says(cid):
-    """A rule changed without rewriting the lock fails here (python -m prlib.claims.docs --lock DATE)."""
+    """A rule changed without rewriting the lock fails here (python -m prlib.paper.claims.docs --lock DATE)."""
     assert rule_hash(RULES[cid]) == lock()[cid]["hash"], \
         f"{cid}'s rule changed: rewrite docs/rules.lock and add its entry to docs/rule-changes.md"
 

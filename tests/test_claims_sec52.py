@@ -1,4 +1,4 @@
-"""The C14/C15 rules (prlib.claims.sec52) on hand-made Theorems results: each branch
+"""The C14/C15 rules (prlib.paper.claims.sec52) on hand-made Theorems results: each branch
 (reproduced, not reproduced, premises not met) and each premise's threshold, passed
 and failed by a hand-picked margin."""
 import re
@@ -6,8 +6,8 @@ import re
 import numpy as np
 import pytest
 
-from prlib.claims import VERDICTS, sec52
-from prlib.experiments.sec52_theory import Theorems
+from prlib.paper.claims import VERDICTS, sec52
+from prlib.paper.experiments.sec52_theory import Theorems
 
 NE, NP, NH = 4, 5, 20  # executions, PRQ-Learning positions per execution, held-out runs per execution
 

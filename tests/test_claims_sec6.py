@@ -1,11 +1,11 @@
-"""The rules of C1-C4 (prlib.claims.sec6) on hand-made results: each part of each
+"""The rules of C1-C4 (prlib.paper.claims.sec6) on hand-made results: each part of each
 rule holding, failing or inconclusive, with values chosen so the outcome follows
 from the rule's words alone."""
 import numpy as np
 import pytest
 
-from prlib.claims import VERDICTS, claim, sec6
-from prlib.experiments.sec6_baselines import Baselines
+from prlib.paper.claims import VERDICTS, claim, sec6
+from prlib.paper.experiments.sec6_baselines import Baselines
 
 K, RUNS = 2000, 10
 NAMES = ("random", "1-greedy", "egreedy", "boltzmann")

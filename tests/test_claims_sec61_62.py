@@ -1,15 +1,15 @@
-"""The verdict rules of C5 (prlib.claims.sec61) and C6-C9 (prlib.claims.sec62) on
+"""The verdict rules of C5 (prlib.paper.claims.sec61) and C6-C9 (prlib.paper.claims.sec62) on
 hand-made results: every part passing, each part failing alone, and the reading
 logic (the run's own reading first, the other W_Omega beside it).  Expected
 values are derived here from the rules' words, never from the code's output."""
 import numpy as np
 import pytest
 
-from prlib import config
-from prlib.claims import sec61, sec62
-from prlib.experiments.sec61_pi_reuse import Sources
-from prlib.experiments.sec62_prq import Checkpoints, PRQRuns
-from prlib.experiments.sec6_baselines import Baselines
+from prlib.paper import config
+from prlib.paper.claims import sec61, sec62
+from prlib.paper.experiments.sec61_pi_reuse import Sources
+from prlib.paper.experiments.sec62_prq import Checkpoints, PRQRuns
+from prlib.paper.experiments.sec6_baselines import Baselines
 
 
 # ------------------------------------------------------------------ C5

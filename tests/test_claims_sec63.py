@@ -1,4 +1,4 @@
-"""The rules of C10-C13 (prlib.claims.sec63) on hand-made PLPRRun / Scratch results:
+"""The rules of C10-C13 (prlib.paper.claims.sec63) on hand-made PLPRRun / Scratch results:
 each part passing and failing, the readings logic, the key numbers.
 
 Every execution e gets the offset OFFS[e] added to its gains, the same for every
@@ -12,9 +12,9 @@ compared exactly.
 import numpy as np
 import pytest
 
-from prlib.claims import sec63 as v
+from prlib.paper.claims import sec63 as v
 from prlib.domain import OFFICE
-from prlib.experiments.sec63_plpr import PLPRRun, Scratch
+from prlib.paper.experiments.sec63_plpr import PLPRRun, Scratch
 
 DELTAS = (0.0, 0.25, 0.5, 0.75, 1.0)
 NE, NT = 4, 50

@@ -9,9 +9,9 @@ import nbformat
 import numpy as np
 import pytest
 
-from prlib.claims import CLAIMS, stability
-from prlib.claims.rules import INCONCLUSIVE, RULES
-from prlib.paths import FIGURES, ROOT
+from prlib.paper.claims import CLAIMS, stability
+from prlib.paper.claims.rules import INCONCLUSIVE, RULES
+from prlib.paper.paths import FIGURES, ROOT
 
 R100 = FIGURES / "repetitions100"
 
@@ -91,7 +91,7 @@ def test_the_batch_of_subsets_gives_each_subsets_own_verdict(cid):
 
 def test_runs_npz_is_the_same_bytes_for_the_same_values(tmp_path):
     """A rerun that changes no number leaves runs.npz as it was (no time stamp inside)."""
-    from prlib.claims import save_npz
+    from prlib.paper.claims import save_npz
     d = {"C1/end": np.arange(10.0), "C10/fixed:labels": np.array(["default", "w_omega=greedy"])}
     a, b = save_npz(tmp_path / "a.npz", d).read_bytes(), save_npz(tmp_path / "b.npz", d).read_bytes()
     assert a == b

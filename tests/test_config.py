@@ -1,4 +1,4 @@
-"""The one configuration (prlib.config): params files map onto it one to one, every
+"""The one configuration (prlib.paper.config): params files map onto it one to one, every
 field is documented, and bad input is refused in one line naming the key."""
 import ast
 import os
@@ -9,10 +9,10 @@ from dataclasses import fields
 import pytest
 import yaml
 
-from prlib import config
-from prlib.config import KEYS, PAPER, Config, ConfigError, Readings, from_flat, load
-from prlib.config import PARAMS_DIR as PARAMS
-from prlib.paths import ROOT
+from prlib.paper import config
+from prlib.paper.config import KEYS, PAPER, Config, ConfigError, Readings, from_flat, load
+from prlib.paper.config import PARAMS_DIR as PARAMS
+from prlib.paper.paths import ROOT
 
 
 def test_paper_yaml_is_the_default_configuration_one_to_one():
@@ -108,7 +108,7 @@ def test_reproduce_refuses_bad_params_in_one_line_touching_nothing(tmp_path, tex
     p.write_text(text)
     cache, out = tmp_path / "cache", tmp_path / "out"
     env = dict(os.environ, PRLIB_CACHE=str(cache), PRLIB_OUTPUT=str(out))
-    r = subprocess.run([sys.executable, "-m", "prlib.reproduce", "--params", str(p)],
+    r = subprocess.run([sys.executable, "-m", "prlib.paper.reproduce", "--params", str(p)],
                        capture_output=True, text=True, env=env, cwd=ROOT, timeout=120)
     assert r.returncode == 2
     assert r.stderr.count("\n") == 1 and message in r.stderr and "Traceback" not in r.stderr

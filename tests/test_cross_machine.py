@@ -67,13 +67,13 @@ def child(out: str) -> None:
     import numba
     from threadpoolctl import threadpool_info
 
-    import prlib.experiments as experiments_pkg
-    from prlib import config
-    from prlib.experiments.base import Experiment
+    import prlib.paper.experiments as experiments_pkg
+    from prlib.paper import config
+    from prlib.paper.experiments.base import Experiment
 
     found = {}
     for m in pkgutil.iter_modules(experiments_pkg.__path__):
-        mod = importlib.import_module(f"prlib.experiments.{m.name}")
+        mod = importlib.import_module(f"prlib.paper.experiments.{m.name}")
         found.update({v.name: v for v in vars(mod).values() if isinstance(v, Experiment)})
     smoke = config.load(ROOT / "params" / "smoke.yaml")
     gpi_cfg = config.from_flat({**smoke.flat(), **GPI_SCALE})

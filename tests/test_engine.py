@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from prlib import kernels
-from prlib.config import ExplorationParams, QParams
+from prlib.paper.config import ExplorationParams, QParams
 from prlib.domain import OFFICE, Domain, Task, task
 from prlib.exploration import STRATEGY_NAMES, Strategy, learn, q_learning, strategy, threads
 from prlib.results import run_seeds

@@ -20,7 +20,7 @@ from gymnasium.utils.env_checker import check_env
 
 import prlib.envs as envs
 from prlib import kernels, reuse
-from prlib.config import QParams, Readings
+from prlib.paper.config import QParams, Readings
 from prlib.domain import OFFICE, Domain, task
 
 N, E, S, W = range(4)
@@ -131,7 +131,7 @@ def test_gymnasium_is_imported_only_by_prlib_envs():
                    if imports.search(p.read_text()))
     assert users == ["prlib/envs.py"]
     code = ("import sys, prlib, prlib.kernels, prlib.domain, prlib.exploration, prlib.reuse, "
-            "prlib.config; assert 'gymnasium' not in sys.modules")
+            "prlib.paper.config; assert 'gymnasium' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True, cwd=ROOT)
 
 
@@ -429,7 +429,7 @@ def test_render_without_a_mode_warns_and_returns_none():
     (dict(obs="pixels"), "obs: must be one of 'cell', 'position'"),
     (dict(readings={"walls": "path"}), "readings: .*walls"),
     (dict(readings={"wall": "through"}), "wall: must be one of 'path', 'endpoint'"),
-    (dict(readings="path"), "readings: expected a prlib.config.Readings"),
+    (dict(readings="path"), "readings: expected a prlib.paper.config.Readings"),
     (dict(domain=OFFICE.grid), "domain: expected a prlib.domain.Domain"),
     (dict(render_mode="svg"), "render_mode: must be one of 'ansi', 'rgb_array'"),
     (dict(cell_pixels=0), "cell_pixels: must be an integer >= 1"),

@@ -1,4 +1,4 @@
-"""The experiments layer (prlib.experiments.base): an experiment sees only the
+"""The experiments layer (prlib.paper.experiments.base): an experiment sees only the
 configuration fields it declares, its cache key is made of those fields, the
 keys of the experiments it builds on and the source of the modules it runs,
 and every random stream it draws has its own name."""
@@ -11,17 +11,18 @@ import warnings
 import numpy as np
 import pytest
 
-import prlib.experiments as experiments_pkg
-from prlib import config, streams
-from prlib.config import PAPER
-from prlib.experiments import base
-from prlib.experiments.base import Experiment, Result, experiment
+import prlib.paper.experiments as experiments_pkg
+from prlib import streams
+from prlib.paper import config
+from prlib.paper.config import PAPER
+from prlib.paper.experiments import base
+from prlib.paper.experiments.base import Experiment, Result, experiment
 
 
 def all_experiments() -> list[Experiment]:
     found = {}
     for m in pkgutil.iter_modules(experiments_pkg.__path__):
-        mod = importlib.import_module(f"prlib.experiments.{m.name}")
+        mod = importlib.import_module(f"prlib.paper.experiments.{m.name}")
         for v in vars(mod).values():
             if isinstance(v, Experiment):
                 found[id(v)] = v
@@ -48,7 +49,7 @@ def test_a_reading_changes_exactly_the_keys_of_the_experiments_that_read_it(read
 
 
 def test_an_upstream_setting_changes_the_downstream_key():
-    from prlib.experiments import sec63_plpr
+    from prlib.paper.experiments import sec63_plpr
 
     cfg = config.from_flat({"n_tasks": 20})
     assert sec63_plpr.orders.digest(cfg) != sec63_plpr.orders.digest(PAPER)

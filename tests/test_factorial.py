@@ -4,8 +4,8 @@ import json
 
 import pytest
 
-from prlib import config
-from prlib.experiments import factorial as F
+from prlib.paper import config
+from prlib.paper.experiments import factorial as F
 
 TINY = """runs: 2
 episodes: 60
@@ -112,7 +112,7 @@ def test_an_interrupted_factorial_resumes_from_its_records(tiny, tmp_path, monke
 def test_the_curve_reading_changes_only_how_a_window_is_read():
     import numpy as np
 
-    from prlib.claims import rules
+    from prlib.paper.claims import rules
 
     rows = np.arange(20.0).reshape(2, 10)
     assert np.array_equal(rules.run_means(rows, 6, 8), rows[:, 6:8].mean(axis=1))
@@ -134,7 +134,7 @@ def _entry(name, changes, holds, numbers):
 
 
 def test_r1_ranks_the_set_at_the_paper_s_values_first_with_certainty():
-    from prlib.claims import readings as R1
+    from prlib.paper.claims import readings as R1
 
     points = {"a": (0.1, "almost 0.1"), "b": (14.0, "around 14")}
     exact = _entry("exact", {}, {"C1": True}, {"a": [0.1, 0.1, 0.1], "b": [14.0, 14.0, 14.0]})
@@ -150,7 +150,7 @@ def test_r1_ranks_the_set_at_the_paper_s_values_first_with_certainty():
 
 
 def test_r1_derives_the_increment_and_refuses_missing_runs():
-    from prlib.claims import readings as R1
+    from prlib.paper.claims import readings as R1
 
     m = {"fig9_end_plpr": 0.24, **{k: 0.12 for k in R1.SCRATCH}}
     assert abs(R1.derived(m)["fig9_increment"] - 2.0) < 1e-12
@@ -171,7 +171,7 @@ def test_a_small_factorial_s_answers_agree_with_its_sets(tiny, tmp_path, monkeyp
     """Every claim's condition is true exactly on the sets where it holds (inconclusive ones
     free), the file round-trips with its per-run values, and a file of another version is
     refused."""
-    from prlib import analysis
+    from prlib.paper import analysis
     from prlib.results import ResultFileError
 
     monkeypatch.setenv("PRLIB_CACHE", str(tmp_path / "cache"))
@@ -222,7 +222,7 @@ def test_the_committed_factorial_answers_what_issue_21_asks():
     """figures/readings/factorial.json (make readings): 768 crossed sets, each with C1-C13
     and their parts and the key numbers, every reading in its settings, the audits where
     the subset says, and conditions that are true exactly where each claim holds."""
-    from prlib import analysis
+    from prlib.paper import analysis
 
     path = F.output(None)
     if not path.exists():

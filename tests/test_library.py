@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from prlib import streams
-from prlib.config import Config, GPIParams, PLPRParams, QParams, Readings, ReuseParams, TheoryParams
+from prlib.paper.config import Config, GPIParams, PLPRParams, QParams, Readings, ReuseParams, TheoryParams
 from prlib.domain import OFFICE, Domain, Task, task, task_distribution
 from prlib.exploration import learn, strategy, threads
-from prlib.experiments import sec63_plpr as exp
+from prlib.paper.experiments import sec63_plpr as exp
 from prlib.library import PolicyLibrary, plpr, plpr_step, plpr_update, room_counts
 from prlib.reuse import evaluate, prq
 

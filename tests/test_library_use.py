@@ -11,8 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from prlib import config, paths, reuse
-from prlib.config import PAPER, ConfigError, QParams
+from prlib import reuse
+from prlib.paper import config, paths
+from prlib.paper.config import PAPER, ConfigError, QParams
 from prlib.domain import OFFICE, Domain, Task, load_map
 from prlib.library import PolicyLibrary, plpr, plpr_step
 
@@ -48,7 +49,7 @@ def test_a_relative_output_is_relative_to_the_working_directory(elsewhere):
 
 
 def test_a_figure_written_before_any_output_folder_goes_where_it_says(elsewhere, capsys):
-    from prlib import plots
+    from prlib.paper import plots
 
     fig = plots.fig1_office_domain(OFFICE, [Task((18, 1), "omega")], name="f3.png", output="here")
     assert (elsewhere / "here" / "f3.png").is_file()
@@ -159,7 +160,7 @@ def test_exploration_help_shows_the_epsilon_convention():
 
 
 def test_experiments_show_their_real_signature():
-    from prlib.experiments import sec6_baselines, sec63_plpr
+    from prlib.paper.experiments import sec6_baselines, sec63_plpr
 
     for e in (sec63_plpr.plpr, sec63_plpr.scratch, sec6_baselines.fig2):
         assert str(inspect.signature(e)) == "(cfg, refresh: 'bool' = False, map: 'str | None' = None)"
@@ -219,10 +220,10 @@ def test_an_experiment_runs_on_the_configurations_map_or_refuses_it(tmp_path, mo
     (a Domain) is refused in one line pointing at the functions that take domain=."""
     from dataclasses import replace
 
-    from prlib import config
+    from prlib.paper import config
     from prlib.checks import PrlibError
     from prlib.domain import Domain
-    from prlib.experiments import sec63_plpr
+    from prlib.paper.experiments import sec63_plpr
 
     monkeypatch.setenv("PRLIB_CACHE", str(tmp_path))
     cfg = config.load("smoke")

@@ -6,7 +6,7 @@ against their *committed* outputs, so a notebook committed without outputs
 would pass vacuously.  Every committed ``notebooks/NN_*.ipynb`` must therefore
 carry its outputs (no errors), have one ``parameters``-tagged cell that sets the
 settings the notebook reads at the paper's values, each with its type, as
-``python -m prlib.parameters`` generates it from the configuration (papermill
+``python -m prlib.paper.parameters`` generates it from the configuration (papermill
 injects other values after it),
 keep its code cells short, show no machine path in any output, have at most
 one conventions section, and be one of the notebooks ``make reproduce`` runs.
@@ -20,10 +20,10 @@ import nbformat
 import pytest
 import yaml
 
-from prlib import parameters
-from prlib.config import KEYS, PARAMS_DIR
-from prlib.paths import ROOT
-from prlib.reproduce import notebooks
+from prlib.paper import parameters
+from prlib.paper.config import KEYS, PARAMS_DIR
+from prlib.paper.paths import ROOT
+from prlib.paper.reproduce import notebooks
 
 NB_DIR = ROOT / "notebooks"
 #: Every key of params/paper.yaml, plus where the output goes (the checker's own tests).
@@ -86,12 +86,12 @@ def assigned_values(source: str) -> dict:
 def notebook_problems(nb, expected: dict | None = None) -> list[str]:
     """Everything that makes a notebook unfit to be committed (empty: fine).  ``expected``:
     what its parameters cell must set (default: the settings the notebook reads, at the
-    paper's values, :func:`prlib.parameters.values`)."""
+    paper's values, :func:`prlib.paper.parameters.values`)."""
     expected = parameters.values(nb) if expected is None else expected
     problems = []
     code = [c for c in nb.cells if c.cell_type == "code"]
     if not any(c.get("outputs") for c in code):
-        problems.append("no code cell has outputs: execute it (python -m prlib.reproduce --only NN) "
+        problems.append("no code cell has outputs: execute it (python -m prlib.paper.reproduce --only NN) "
                         "and commit the executed notebook")
     for i, c in enumerate(nb.cells):
         if c.cell_type != "code":
@@ -118,7 +118,7 @@ def notebook_problems(nb, expected: dict | None = None) -> list[str]:
             bare = [n.targets[0].id for n in ast.parse(c.source).body if isinstance(n, ast.Assign)]
             if missing:
                 problems.append(f"parameters cell: does not set {', '.join(missing)} "
-                                "(a setting the notebook reads; python -m prlib.parameters)")
+                                "(a setting the notebook reads; python -m prlib.paper.parameters)")
             if extra:
                 problems.append(f"parameters cell: sets {', '.join(extra)}, "
                                 + ("not a setting this notebook reads" if all(k in KEYS for k in extra)
@@ -229,11 +229,11 @@ def test_committed_notebook_is_executed_with_literal_parameters(path):
 @pytest.mark.parametrize("path", [pytest.param(p, id=p.name) for p in _COMMITTED]
                          or [pytest.param(None, id="none", marks=_NO_NOTEBOOKS)])
 def test_committed_parameters_cell_is_the_generated_one(path):
-    """The cell is exactly what python -m prlib.parameters writes from the configuration and
+    """The cell is exactly what python -m prlib.paper.parameters writes from the configuration and
     the notebook's code (so a new field or default is one command away)."""
     nb = nbformat.read(path, as_version=4)
     cell = next(c for c in nb.cells if "parameters" in c.metadata.get("tags", []))
-    assert cell.source == parameters.cell(nb), f"{path.name}: run python -m prlib.parameters"
+    assert cell.source == parameters.cell(nb), f"{path.name}: run python -m prlib.paper.parameters"
 
 
 def test_every_notebook_is_run_by_make_reproduce():
@@ -242,6 +242,6 @@ def test_every_notebook_is_run_by_make_reproduce():
         pytest.skip("no notebooks in notebooks/ yet")
     run = set(notebooks())
     missed = [p.name for p in present if p not in run]
-    assert not missed, (f"prlib.reproduce.notebooks() does not run {missed}: "
+    assert not missed, (f"prlib.paper.reproduce.notebooks() does not run {missed}: "
                         "name them NN_<section>.ipynb")
     assert all(p.parent == NB_DIR for p in run)

@@ -1,4 +1,4 @@
-"""Where the premises hold (prlib.experiments.sec52_premises): C14 and C15 on other maps
+"""Where the premises hold (prlib.paper.experiments.sec52_premises): C14 and C15 on other maps
 and K, at a tiny scale: the settings change only K and the deltas, a setting runs on its
 own map, the shares are the rules' own, the records are the claim functions' own, and
 the committed results are read back only when made under the same settings."""
@@ -8,13 +8,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from prlib import config, theory
-from prlib.claims import CLAIMS, VERDICTS, merge, order_key, sec52, write_section
+from prlib import theory
+from prlib.paper import config
+from prlib.paper.claims import CLAIMS, VERDICTS, merge, order_key, sec52, write_section
 from prlib.domain import load_map
-from prlib.experiments import sec52_premises as P
-from prlib.experiments import sec52_theory as T
-from prlib.experiments.sec63_plpr import plpr
-from prlib.paths import FIGURES, ROOT
+from prlib.paper.experiments import sec52_premises as P
+from prlib.paper.experiments import sec52_theory as T
+from prlib.paper.experiments.sec63_plpr import plpr
+from prlib.paper.paths import FIGURES, ROOT
 
 #: A tiny scale (a few seconds a setting): 2 executions of 8 tasks, 3 new tasks; the office at
 #: K = 60 and 120, four-rooms at 60.
@@ -250,7 +251,7 @@ def test_basis_levels_are_exactly_the_levels_of_definition_8():
 
 def test_records_on_other_settings_follow_their_claim_in_claims_json(tmp_path, monkeypatch):
     monkeypatch.setenv("PRLIB_OUTPUT", str(tmp_path))
-    from prlib import paths
+    from prlib.paper import paths
 
     monkeypatch.setattr(paths, "_OUTPUT", [tmp_path])
     rec = {"id": "x", "figure": "", "verdict": "reproduced"}

@@ -170,7 +170,7 @@ import functools  # noqa: E402
 import pytest  # noqa: E402
 
 from prlib.checks import PrlibError  # noqa: E402
-from prlib.config import Config, PRQParams, QParams, Readings, ReuseParams, from_flat, KEYS  # noqa: E402
+from prlib.paper.config import Config, PRQParams, QParams, Readings, ReuseParams, from_flat, KEYS  # noqa: E402
 from prlib.domain import Task, as_task  # noqa: E402
 from prlib.envs import OfficeEnv  # noqa: E402
 from prlib.exploration import q_learning  # noqa: E402

@@ -1,4 +1,4 @@
-"""Each reading of an open choice (prlib.config.Readings), in isolation, against
+"""Each reading of an open choice (prlib.paper.config.Readings), in isolation, against
 values derived by hand from its definition, not from the kernels' arithmetic.
 
 The random draws are reproduced with an independent Python SplitMix64 (the
@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from prlib import kernels
-from prlib.config import QParams, Readings
+from prlib.paper.config import QParams, Readings
 from prlib.domain import Domain, Task
 from prlib.exploration import dynamics, q_learning
 
@@ -226,7 +226,7 @@ def test_curve_window_and_running():
 def test_curve_and_scratch_schedule_repeat_no_run_they_cannot_change():
     """``curve`` is measurement only: it enters no experiment's cache key.
     ``scratch_schedule`` enters only Fig. 9(b)'s from-scratch runs."""
-    from prlib.config import PAPER
+    from prlib.paper.config import PAPER
     from test_experiments import all_experiments
 
     for e in all_experiments():
@@ -239,8 +239,8 @@ def test_continued_schedule_leaves_random_and_greedy_alone(tmp_path, monkeypatch
     """Fig. 9(b) under ``scratch_schedule``: on a tiny sequence, random and 1-greedy
     (which read neither epsilon nor tau) give bit-identical gains under both readings;
     epsilon-greedy does not (its later tasks start with epsilon > 0)."""
-    from prlib import config
-    from prlib.experiments import sec63_plpr
+    from prlib.paper import config
+    from prlib.paper.experiments import sec63_plpr
 
     monkeypatch.setenv("PRLIB_CACHE", str(tmp_path))
     cfg = config.from_flat({"runs": 2, "episodes": 40, "n_tasks": 3, "eps_step": 0.01})

@@ -1,6 +1,6 @@
 """make report: the executed notebooks as static HTML, every figure in its gallery."""
-from prlib import report
-from prlib.paths import FIGURES, ROOT
+from prlib.paper import report
+from prlib.paper.paths import FIGURES, ROOT
 
 
 def test_report_shows_every_figure_and_links_every_notebook(tmp_path):

@@ -8,10 +8,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from prlib.claims import CLAIMS
-from prlib.claims.docs import render
-from prlib.config import Readings
-from prlib.paths import ROOT
+from prlib.paper.claims import CLAIMS
+from prlib.paper.claims.docs import render
+from prlib.paper.config import Readings
+from prlib.paper.paths import ROOT
 
 ABSOLUTE = re.compile(r"(?<![\w.:/])/(?:work|home|root|Users|mnt)/[\w./-]+")
 RELATIVE = re.compile(r"(?<![\w./])((?:\.\./)+[\w.-][\w./-]*)")
@@ -59,7 +59,7 @@ def test_licence_and_citation():
 
 def test_docs_claims_md_is_current_and_covers_every_claim():
     text = (ROOT / "docs" / "claims.md").read_text()
-    assert text == render(), "docs/claims.md is stale: run python -m prlib.claims.docs"
+    assert text == render(), "docs/claims.md is stale: run python -m prlib.paper.claims.docs"
     for cid in CLAIMS:
         assert f"### {cid} ·" in text, cid
     assert "premises not met" in text

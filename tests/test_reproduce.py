@@ -11,14 +11,14 @@ import time
 import numpy as np
 import pytest
 
-from prlib.paths import ROOT
-from prlib.reproduce import OWN_TARGET, notebooks
+from prlib.paper.paths import ROOT
+from prlib.paper.reproduce import OWN_TARGET, notebooks
 
 pytestmark = pytest.mark.skipif(len(notebooks()) < 2, reason="needs at least two notebooks")
 
 
 def _cmd(out):
-    return [sys.executable, "-m", "prlib.reproduce", "--params", str(ROOT / "params" / "smoke.yaml"),
+    return [sys.executable, "-m", "prlib.paper.reproduce", "--params", str(ROOT / "params" / "smoke.yaml"),
             "--output", str(out)]
 
 
@@ -100,7 +100,7 @@ def _computed(path):
 
 
 def _figures_state():
-    from prlib.paths import FIGURES
+    from prlib.paper.paths import FIGURES
 
     return {p: p.read_bytes() for p in sorted(FIGURES.rglob("*")) if p.is_file()}
 
@@ -115,8 +115,8 @@ def test_other_parameters_never_write_the_committed_figures(tmp_path):
     chosen by the notebook from its own parameters: figures/ and notebooks/ stay as they were."""
     import shutil
 
-    from prlib import config
-    from prlib.paths import BUILD, run_name
+    from prlib.paper import config
+    from prlib.paper.paths import BUILD, run_name
 
     cfg = config.from_flat({"runs": 3, "episodes": 200})
     out_dir = BUILD / run_name(cfg)
@@ -135,8 +135,8 @@ def test_other_parameters_never_write_the_committed_figures(tmp_path):
 
 
 def test_output_rule():
-    from prlib import config
-    from prlib.paths import BUILD, FIGURES, output_for, run_name
+    from prlib.paper import config
+    from prlib.paper.paths import BUILD, FIGURES, output_for, run_name
 
     assert run_name(config.load(ROOT / "params" / "smoke.yaml")) == "smoke"
     assert run_name(config.PAPER.with_readings(wall="endpoint")) == "readings/wall=endpoint"
@@ -150,5 +150,5 @@ def test_output_rule():
     finally:
         if env is not None:
             os.environ["PRLIB_OUTPUT"] = env
-        from prlib import paths
+        from prlib.paper import paths
         paths._OUTPUT.clear()

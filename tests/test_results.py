@@ -6,7 +6,8 @@ import os
 import numpy as np
 import pytest
 
-from prlib import checks, claims, paths, results
+from prlib import checks, results
+from prlib.paper import claims, paths
 from prlib.results import ResultFileError
 
 
@@ -119,7 +120,7 @@ def test_merge_orders_by_id(tmp_path, monkeypatch):
 def test_a_result_looked_up_by_an_unknown_name_says_which_names_it_has():
     """Every typed result's name lookup (strategies, libraries, rules, methods) shares one error."""
     from prlib.checks import PrlibError
-    from prlib.experiments.sec6_baselines import Baselines
+    from prlib.paper.experiments.sec6_baselines import Baselines
 
     import numpy as np
     res = Baselines(strategies=np.array(["random", "egreedy"]), gains=np.zeros((2, 1, 3)))

@@ -1,7 +1,7 @@
 """pi-reuse (Table 1), the reuse gain (Definition 4, Eq. 3), PRQ-Learning
 (Table 2), the one evaluation (prlib.reuse), the measurement of Fig. 3
-(prlib.experiments.sec61_pi_reuse) and the past policies of Fig. 4
-(prlib.experiments.sec62_prq).
+(prlib.paper.experiments.sec61_pi_reuse) and the past policies of Fig. 4
+(prlib.paper.experiments.sec62_prq).
 
 Expected values come from the paper's rules, computed here by hand: at step h
 of a pi-reuse episode the past policy acts with probability psi_h = psi nu**h,
@@ -15,11 +15,12 @@ import numba
 import numpy as np
 import pytest
 
-from prlib import config, kernels, reuse, streams
-from prlib.config import PRQParams, QParams, Readings, ReuseParams
+from prlib import kernels, reuse, streams
+from prlib.paper import config
+from prlib.paper.config import PRQParams, QParams, Readings, ReuseParams
 from prlib.domain import OFFICE, Domain, Task, task
 from prlib.exploration import Strategy, q_learning
-from prlib.experiments import sec61_pi_reuse, sec62_prq
+from prlib.paper.experiments import sec61_pi_reuse, sec62_prq
 from prlib.library import PolicyLibrary
 from prlib.results import run_seeds
 

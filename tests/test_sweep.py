@@ -1,12 +1,12 @@
-"""prlib.sweep: results in grid order, the same on 1 core, 2 cores and Dask."""
+"""prlib.paper.sweep: results in grid order, the same on 1 core, 2 cores and Dask."""
 import time
 
 import numpy as np
 import pytest
 
-from prlib.config import QParams
+from prlib.paper.config import QParams
 from prlib.exploration import q_learning
-from prlib.sweep import grid, seed_of, sweep
+from prlib.paper.sweep import grid, seed_of, sweep
 
 
 def _draws(delta, nu, seed):

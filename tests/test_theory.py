@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from prlib import kernels, theory
-from prlib.config import QParams, Readings, ReuseParams
+from prlib.paper.config import QParams, Readings, ReuseParams
 from prlib.domain import OFFICE, Domain, task_distribution
 from prlib.streams import seeds
 
@@ -452,8 +452,9 @@ TINY = dict(runs=2, n_tasks=8, episodes=100, deltas=[0.0, 0.25, 0.5], theory_del
 def tiny(tmp_path_factory):
     import os
 
-    from prlib import config, streams
-    from prlib.experiments import sec52_theory as x
+    from prlib import streams
+    from prlib.paper import config
+    from prlib.paper.experiments import sec52_theory as x
 
     old = os.environ.get("PRLIB_CACHE")
     os.environ["PRLIB_CACHE"] = str(tmp_path_factory.mktemp("cache"))

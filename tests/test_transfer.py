@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from prlib import streams, transfer
-from prlib.config import ExplorationParams, QParams, Readings
+from prlib.paper.config import ExplorationParams, QParams, Readings
 from prlib.domain import NAMED_GOALS, OFFICE, Domain, task
 from prlib.exploration import learn, strategy
 from prlib.library import PolicyLibrary
@@ -211,7 +211,7 @@ def test_bad_input(call, match):
 # ------------------------------------------------------------------ the findings' rules
 def _run(gpi_early, prq_early, ne=4, nh=3, K=10, noise=0.0):
     """A hand-made GPIRun: constant gains per method, plus a +-noise pattern over executions."""
-    from prlib.experiments.beyond_gpi import METHODS, GPIRun
+    from prlib.paper.experiments.beyond_gpi import METHODS, GPIRun
 
     wobble = noise * np.array([1, -1] * (ne // 2))[:, None]  # per execution
     full = lambda v: np.full((1, ne, nh), v) + wobble  # noqa: E731
@@ -232,7 +232,7 @@ def _run(gpi_early, prq_early, ne=4, nh=3, K=10, noise=0.0):
 
 
 def test_direction_words():
-    from prlib.claims.beyond import direction
+    from prlib.paper.claims.beyond import direction
 
     assert direction(0.1, 0.01) == "above"
     assert direction(-0.1, 0.01) == "below"
@@ -240,7 +240,7 @@ def test_direction_words():
 
 
 def test_findings_on_hand_made_results():
-    from prlib.claims import beyond
+    from prlib.paper.claims import beyond
 
     up = beyond.compare(_run(0.35, 0.03, noise=0.01), "early")["δ = 0.25"]
     assert up["gpi_minus_prq"]["diff"] == pytest.approx(0.32)

@@ -10,7 +10,7 @@
   the noise of a reference alone costs.
 
 The measurements of notebook 05 that use them are
-:mod:`prlib.experiments.sec52_theory`; the verdicts :mod:`prlib.claims.sec52`.
+:mod:`prlib.paper.experiments.sec52_theory`; the verdicts :mod:`prlib.paper.claims.sec52`.
 """
 from .definitions import (BasisCheck, asymmetry, basis_levels, check_eta, delta_similar,
                           delta_similar_to_library, goal_states, is_basis_library, optimality,

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..checks import PrlibError, check_array, check_delta, check_float, check_integers
-from ..config import TheoryParams
+from ..settings import TheoryParams
 from ..domain import Domain, as_task
 from ..exploration import check_goals
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..checks import PrlibError, check_array, check_int, check_memory, check_seeds
-from ..config import QParams, Readings, ReuseParams, TheoryParams, checked
+from ..settings import QParams, Readings, ReuseParams, TheoryParams, checked
 from ..domain import OFFICE, Domain, check_policies
 from ..reuse import evaluate, mean_se, reuse_runs
 from .definitions import asymmetry, goal_states, proper_execution, reuse_distance

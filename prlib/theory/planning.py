@@ -19,7 +19,7 @@ import numpy as np
 
 from .. import kernels
 from ..checks import PrlibError, check_array, check_float, check_int, check_integers, check_memory
-from ..config import QParams, Readings, checked
+from ..settings import QParams, Readings, checked
 from ..domain import MOVES, OFFICE, Domain
 from ..exploration import check_goals, dynamics, start_states
 from .definitions import goal_states

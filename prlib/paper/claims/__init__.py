@@ -1,0 +1,260 @@
+"""The paper's claims and their verdicts, one module per section:
+
+* :mod:`prlib.paper.claims.sec6`  C1-C4 (Fig. 2)       · :mod:`prlib.paper.claims.sec61` C5 (Fig. 3)
+* :mod:`prlib.paper.claims.sec62` C6-C9 (Figs. 4, 5)   · :mod:`prlib.paper.claims.sec63` C10-C13 (Figs. 7-9)
+* :mod:`prlib.paper.claims.sec52` C14, C15 (Theorems 1-3) · :mod:`prlib.paper.claims.beyond` B1, B2, ... (ours)
+
+Each claim is one function whose docstring states its rule, fixed from the
+paper's words before the result was seen; :func:`prlib.paper.claims.rules.judge`
+applies a rule under each reading.  docs/claims.md lists them all.  A
+notebook writes its records with :func:`write_section`; ``make reproduce``
+merges them into ``figures/claims.json`` (:func:`merge`).
+"""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from ..paths import figures_dir
+from ...results import save_json
+from ...tables import frame  # noqa: F401  (the claims modules show their tables through it)
+
+#: The verdicts (docs/claims.md defines each).  The first five follow from a claim's parts
+#: (:func:`prlib.paper.claims.rules.judge`); "premises not met": a theorem whose premises do not hold
+#: in this domain, so the domain does not test it; "finding": a result of ours, beyond the paper.
+VERDICTS = ("reproduced", "partially reproduced", "not reproduced", "inconclusive",
+            "reproduced under another reading", "premises not met", "finding")
+
+#: id -> (section, figure, the paper's words, the paper's value in short).
+CLAIMS = {
+    "C1": ("Sec. 6", "Fig. 2", "Acting randomly, the average gain stays almost 0.", "≈ 0"),
+    "C2": ("Sec. 6", "Fig. 2", "Fully greedy (1-greedy) rises slowly, to almost 0.1.", "≈ 0.1"),
+    "C3": ("Sec. 6", "Fig. 2", "Boltzmann offers no significant improvement (over 1-greedy).",
+           "Boltzmann ≈ 1-greedy"),
+    "C4": ("Sec. 6", "Fig. 2", "ε-greedy gives the highest average gain at the end of learning.",
+           "ε-greedy highest"),
+    "C5": ("Sec. 6.1", "Fig. 3", "With H = 100, ψ = 1, υ = 0.95 the past policy dominates the first "
+           "steps of an episode, and only the new policy is exploited in the last ones.",
+           "past policy first, new policy last"),
+    "C6": ("Sec. 6.2", "Fig. 4", "With a very similar policy in the library (L2 with Π₁, L3 with Π₅), "
+           "the average gain exceeds 0.1 within 500 episodes and 0.25 at the end.",
+           "> 0.1 by episode 500, > 0.25 at the end"),
+    "C7": ("Sec. 6.2", "Fig. 4", "With no similar policy (L1 = {Π₂, Π₃, Π₄}) the curve is like "
+           "learning from scratch with 1-greedy: reuse does no harm.", "L1 ≈ 1-greedy"),
+    "C8": ("Sec. 6.2", "Fig. 5", "Reusing L3: W₂, W₃, W₄ settle below 0.05 while W₅ rises to about "
+           "0.15; W_Ω passes 0.3 by episode 500.", "W₂₋₄ < 0.05, W₅ ≈ 0.15, W_Ω(500) > 0.3"),
+    "C9": ("Sec. 6.2", "Fig. 5", "P(Πᵢ) all start at 0.2; P(Π₅) grows, the other past policies go "
+           "to 0; P(Π_Ω) is the largest after about 400 episodes and then reaches 1.",
+           "P(Π_Ω) largest after ≈ 400, then 1"),
+    "C10": ("Sec. 6.3", "Fig. 7", "δ = 0 keeps one policy; δ = 0.25 keeps about 14 core-policies "
+            "(the domain has 15 rooms); the library grows with δ; δ = 1 keeps almost all 50.",
+            "1, ≈ 14, growing, ≈ 50"),
+    "C11": ("Sec. 6.3", "Fig. 8", "With δ = 0.25, most rooms hold one and only one core-policy.",
+            "most of 15 rooms: one"),
+    "C12": ("Sec. 6.3", "Fig. 9a", "For δ ∈ {0.25, 0.5, 0.75, 1} the average gain rises above 0.2, "
+            "with no significant differences among them; δ = 0 stays around 0.16.",
+            "δ ≥ 0.25: > 0.2 alike; δ = 0: ≈ 0.16"),
+    "C13": ("Sec. 6.3", "Fig. 9b", "Learning the 50 tasks from scratch, every strategy stabilises "
+            "around 0.12: PLPR nearly doubles it, and even δ = 0 beats it.",
+            "scratch ≈ 0.12; PLPR ≈ 2×"),
+    "C14": ("Sec. 5.2", "Thm. 1–2", "PLPR builds a δ-Basis-Library when PRQ-Learning is properly "
+            "executed and the reuse distance is symmetric (check each condition, and the result, "
+            "empirically).", "a δ-Basis-Library"),
+    "C15": ("Sec. 5.2", "Thm. 3", "Reusing a δ-Basis-Library, the gain on a new task is above "
+            "η δ W*_Ω.", "W_Ω > η δ W*_Ω"),
+}
+
+#: Findings of ours beyond the paper (id -> (section, figure, statement)), registered by
+#: :mod:`prlib.paper.claims.beyond`.
+FINDINGS: dict = {}
+
+#: The paper's number of repetitions (Sec. 6, 6.3: "executed 10 times").
+PAPER_RUNS = 10
+
+
+def claim(cid: str, measured: dict, verdict: str, evidence: str, ours: str = "",
+          readings: dict | None = None, parts: list | None = None, reading: dict | None = None,
+          verdicts: dict | None = None, data: dict | None = None, runs: int | None = None) -> dict:
+    """One claims.json record.  ``measured`` holds the numbers behind the verdict,
+    ``ours`` the short value beside the paper's, ``parts`` the claim's parts under the
+    run's own reading (:func:`prlib.paper.claims.rules.part`), ``reading`` the other reading a
+    "reproduced under another reading" holds under (its kind named), ``readings`` whether
+    the rule holds under each reading it was applied to (the first is the run's own) and
+    ``verdicts`` the verdict under each.  ``data`` (the per-run values the rule reads, for
+    :mod:`prlib.paper.claims.stability`) is kept out of the JSON: :func:`write_section` stores it
+    in ``<section>.runs.npz``; ``runs`` is how many runs (or executions) the rule read."""
+    if cid in CLAIMS:
+        section, figure, words, paper = CLAIMS[cid]
+    elif cid in FINDINGS:
+        section, figure, words = FINDINGS[cid]
+        paper = "—"
+    else:
+        raise ValueError(f"claim id: unknown {cid!r}; known are {', '.join([*CLAIMS, *FINDINGS])}")
+    if verdict not in VERDICTS:
+        raise ValueError(f"verdict: must be one of {VERDICTS}, got {verdict!r}")
+    if (verdict == "finding") != (cid in FINDINGS):
+        raise ValueError(f"verdict: {cid} is {'ours' if cid in FINDINGS else 'the paper'}'s; "
+                         f"'finding' is the verdict of our own results only")
+    if cid in CLAIMS and not parts:
+        raise ValueError(f"parts: {cid} is the paper's claim; its verdict needs its parts")
+    if (verdict == "reproduced under another reading") != (reading is not None):
+        raise ValueError("reading: a verdict under another reading names it, and only then")
+    rec = {"id": cid, "section": section, "figure": figure, "claim": words, "paper": paper,
+           "ours": str(ours), "verdict": verdict, "evidence": str(evidence)}
+    if runs is not None:
+        rec["runs"] = int(runs)
+    if parts is not None:
+        rec["parts"] = _plain(parts)
+    if reading is not None:
+        rec["reading"] = _plain(reading)
+    rec["measured"] = _plain(measured)
+    if readings is not None:
+        rec["readings"] = {str(k): bool(v) for k, v in readings.items()}
+    if verdicts is not None:
+        rec["verdicts"] = {str(k): str(v) for k, v in verdicts.items()}
+    if data is not None:
+        rec["_data"] = {str(k): np.asarray(v) for k, v in data.items()}
+    return rec
+
+
+def judged(cid: str, j: dict, measured: dict, evidence: str, ours: str, data: dict | None = None,
+           runs: int | None = None) -> dict:
+    """The record of a rule judged by :func:`prlib.paper.claims.rules.judge` (``j``)."""
+    from .rules import REPRODUCED, note
+
+    n = note(j)
+    rec = claim(cid, measured, j["verdict"], evidence + (f"; {n}." if n else "."), ours=ours,
+                 readings={k: v == REPRODUCED for k, v in j["readings"].items()}, parts=j["parts"],
+                 reading=j["reading"], verdicts=j["readings"], data=data, runs=runs)
+    if len(j["by_reading"]) > 1:
+        rec["parts_by_reading"] = j["by_reading"]
+    return rec
+
+
+def _plain(x):
+    """Numbers rounded to 4 decimals, numpy types to Python ones (stable JSON)."""
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, np.ndarray):
+        return [_plain(v) for v in x.tolist()]
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        return round(float(x), 4)
+    return x
+
+
+def sections_dir(output=None) -> Path:
+    p = figures_dir(output) / "claims"
+    p.mkdir(parents=True, exist_ok=True)
+    return p
+
+
+def write_section(section: str, records: list[dict], numbers: dict | None = None) -> Path:
+    """Write one notebook's claims to ``<figures>/claims/<section>.json``, its key numbers
+    (name -> {mean, se, n}) to ``<section>.numbers.json`` and the per-run values its rules
+    read to ``<section>.runs.npz`` (``<claim id>/<name>`` -> array; no pickle)."""
+    if numbers is not None:
+        save_json(sections_dir() / f"{section}.numbers.json", _plain(numbers))
+    data = {f"{r['id']}/{k}": v for r in records for k, v in r.get("_data", {}).items()}
+    if data:
+        save_npz(sections_dir() / f"{section}.runs.npz", data)
+    return save_json(sections_dir() / f"{section}.json",
+                     [{k: v for k, v in r.items() if k != "_data"} for r in records])
+
+
+def save_npz(path: Path, arrays: dict) -> Path:
+    """Arrays to a compressed .npz (loadable with allow_pickle=False), atomically (a
+    temporary file, then renamed) and byte for byte the same for the same arrays: each
+    member has a fixed time stamp, so a rerun that changes no number leaves the file as it was."""
+    import io
+    import zipfile
+
+    tmp = path.with_name(f".{path.name}.tmp.npz")
+    with zipfile.ZipFile(tmp, "w", compression=zipfile.ZIP_DEFLATED) as z:
+        for k in sorted(arrays):
+            buf = io.BytesIO()
+            np.lib.format.write_array(buf, np.asarray(arrays[k]), allow_pickle=False)
+            info = zipfile.ZipInfo(f"{k}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            z.writestr(info, buf.getvalue())
+    os.replace(tmp, path)
+    return path
+
+
+def merge() -> list[dict]:
+    """Merge every section into ``<figures>/claims.json`` (in :func:`order_key`'s order),
+    their key numbers into ``<figures>/numbers.json`` and their per-run values into
+    ``<figures>/runs.npz``."""
+    records, numbers, runs = {}, {}, {}
+    for f in sorted(sections_dir().glob("*.json")):
+        if f.name.endswith(".numbers.json"):
+            numbers.update(json.loads(f.read_text()))
+            continue
+        for r in json.loads(f.read_text()):
+            records[r["id"]] = r
+    for f in sorted(sections_dir().glob("*.runs.npz")):
+        with np.load(f, allow_pickle=False) as z:
+            runs.update({k: z[k] for k in z.files})
+    merged = [records[k] for k in sorted(records, key=order_key)]
+    save_json(figures_dir() / "claims.json", merged)
+    save_json(figures_dir() / "numbers.json", numbers)
+    if runs:
+        save_npz(figures_dir() / "runs.npz", runs)
+    return merged
+
+
+def order_key(cid: str) -> tuple:
+    """The claims' order: the paper's (C1 .. C15), each followed by its records on other
+    settings (``C14@fourrooms-K2000`` ..., in the order written), then ours by id."""
+    base, _, setting = cid.partition("@")
+    paper = list(CLAIMS)
+    return (paper.index(base), bool(setting)) if base in CLAIMS else (len(paper), cid)
+
+
+def scale_note(records: list[dict]) -> str:
+    """"" at the paper's scale (10 runs), else the sentence that says it is not."""
+    n = sorted({int(r["runs"]) for r in records if "runs" in r} - {PAPER_RUNS})
+    return "" if not n else (f"At {', '.join(map(str, n))} runs, not the paper's scale "
+                             f"({PAPER_RUNS} runs): these verdicts are not the paper-scale ones.")
+
+
+def table(records: list[dict], extra: dict | None = None, columns=("paper", "ours", "verdict")) -> str:
+    """A Markdown table of the verdicts: id | figure | ``columns`` of each record, then
+    ``extra`` (a column title -> {claim id: text}).  At a scale other than the paper's its
+    first line says so (:func:`scale_note`)."""
+    extra = extra or {}
+    title = {"paper": "the paper", "ours": "ours", "verdict": "verdict"}
+    head = "| id | figure |" + "".join(f" {title.get(c, c)} |" for c in columns) + "".join(f" {t} |" for t in extra)
+    lines = [head, "|" + " --- |" * (2 + len(columns) + len(extra))]
+    for r in records:
+        cells = [r["id"], r["figure"], *(r.get(c, "") for c in columns)]
+        cells += [col.get(r["id"], "") for col in extra.values()]
+        lines.append("| " + " | ".join(str(c).replace("|", "\\|") for c in cells) + " |")
+    note = scale_note(records)
+    return "\n".join(([f"**{note}**", ""] if note else []) + lines)
+
+
+def show(records: list[dict]):
+    """The verdicts as a small table for notebooks: paper | ours | verdict | each part's
+    outcome; at a scale other than the paper's the columns' title says so."""
+    from .rules import _word
+
+    rows = [{"id": r["id"], "paper": r.get("paper", ""), "ours": r.get("ours", ""), "verdict": r["verdict"]
+             + (f" ({r['reading']['label']}: {r['reading']['kind']})" if r.get("reading") else ""),
+             "parts": "; ".join(f"{p['part']}: {_word(p['holds'])}" for p in r.get("parts", []))}
+            for r in records]
+    df = frame(rows, "id")
+    note = scale_note(records)
+    if note:
+        import pandas as pd
+
+        df.columns = pd.MultiIndex.from_product([[note], df.columns])
+    return df

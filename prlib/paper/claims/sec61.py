@@ -1,0 +1,102 @@
+"""Claim C5 (Sec. 6.1, Fig. 3): who chooses the action at each step of a pi-reuse
+episode with H = 100, psi = 1, upsilon = 0.95 and epsilon = 1 - psi_h.
+
+The evidence is :func:`prlib.paper.experiments.sec61_pi_reuse.sources`: the actions
+of ``measure_runs`` one-episode runs per step, measured in the kernel, beside
+the formula.  The rule was fixed from the paper's words (Sec. 6.1) before the
+measurement was run; it does not depend on any reading of
+:class:`prlib.paper.config.Readings` (the measurement never moves the robot).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import frame, judged
+from .rules import exact, judge, mean_se, rule
+
+#: Steps that make "the initial steps" and "the final steps" of an episode (of H = 100).
+C5_STEPS = 10
+#: Binomial z beyond which a measured action frequency disagrees with the formula.
+C5_Z = 5.0
+#: "Only the new policy is exploited": its share at each of the last steps.
+C5_ONLY_NEW = 0.95
+
+
+def _z(res) -> np.ndarray:
+    """|f - p| / sd per step and action; p = 0 or 1 (sd = 0) needs f = p exactly."""
+    p = res.action_probabilities()
+    f = res.freq
+    sd = np.sqrt(p * (1 - p) / res.runs)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(sd > 0, np.abs(f - p) / np.where(sd > 0, sd, 1.0),
+                        np.where(np.isclose(f, p, rtol=0, atol=1e-12), 0.0, np.inf))
+
+
+def _c5(data) -> dict:
+    max_z, first, last = float(data["fixed:max_z"]), data["fixed:past_first"], data["fixed:new_last"]
+    n, k = int(data["fixed:runs"]), len(first)
+    parts = [exact(f"within {C5_Z:g} σ of the formula", "every measured action frequency within "
+                   f"{C5_Z:g} binomial σ of Eq. 2's probability", max_z <= C5_Z, max_z),
+             exact(f"past > 1/2 in the first {k} steps", "measured past-policy share above 1/2 at each "
+                   f"of the first {k} steps", first.min() > 0.5, first.min()),
+             exact(f"new ≥ {C5_ONLY_NEW} in the last {k} steps", "measured new-policy share at least "
+                   f"{C5_ONLY_NEW} at each of the last {k} steps", last.min() >= C5_ONLY_NEW, last.min())]
+    j = judge({"rule": {"parts": parts}})
+    return judged("C5", j, {"runs_per_step": n, "max_z": max_z, "past_first_steps_min": first.min(),
+                            "new_last_steps_min": last.min(), "past_h1": float(data["fixed:past_h1"]),
+                            "new_h_last": float(data["fixed:new_h_last"])},
+                  f"{n} measured episodes per step: action frequencies within {max_z:.1f} σ "
+                  f"of the formula (limit {C5_Z:g}); past policy ≥ {first.min():.3f} in steps 1-{k}, "
+                  f"new policy ≥ {last.min():.3f} in the last {k}",
+                  ours=f"past ≥ {first.min():.2f} first, new ≥ {last.min():.2f} last", data=data)
+
+
+@rule("C5", _c5, C5_STEPS=C5_STEPS, C5_Z=C5_Z, C5_ONLY_NEW=C5_ONLY_NEW)
+def c5(res) -> dict:
+    """C5 "in the initial steps of each episode, the past policy is exploited … in the final
+    steps of the episode, only the new policy is exploited", in three parts:
+    (a) the kernel is the formula: every measured action frequency at every step lies within
+    5 binomial standard deviations of the probability Eq. 2 with epsilon = 1 - psi_h gives
+    it; (b) the measured past-policy share is above 1/2 (more than the new policy and random
+    together) at each of the first 10 steps; (c) the measured new-policy share is at least
+    0.95 at each of the last 10 steps.  Each part is exact (a measurement of many one-step
+    episodes, not a mean over runs): it holds or fails."""
+    z = _z(res)
+    k = min(C5_STEPS, res.counts.shape[0])
+    return _c5({"fixed:max_z": np.float64(z.max()), "fixed:past_first": res.past[:k],
+                "fixed:new_last": res.new[-k:], "fixed:runs": np.int64(res.runs),
+                "fixed:past_h1": np.float64(res.past[0]), "fixed:new_h_last": np.float64(res.new[-1])})
+
+
+def check(res) -> list[dict]:
+    """C5 from :func:`prlib.paper.experiments.sec61_pi_reuse.sources`' result."""
+    if res.runs < 2:
+        raise ValueError("res: the verdict needs at least 2 measured episodes per step")
+    return [c5(res)]
+
+
+def _share(res, h: int, action: int) -> np.ndarray:
+    """Per-episode values whose mean is a source's estimated share at step h: 1 for the
+    source's own action (N past, E new), -1/2 for S and W (the random quarter taken off)."""
+    c = res.counts[h]
+    return np.repeat([1.0, -0.5, 0.0], [c[action], c[2] + c[3], res.runs - c[action] - c[2] - c[3]])
+
+
+def numbers(res) -> dict:
+    """The key numbers of the readings matrix: the past policy's share at step 10
+    (``fig3_past_step10``) and the new policy's at the last step (``fig3_new_last``)."""
+    H = res.counts.shape[0]
+    return {"fig3_past_step10": mean_se(_share(res, min(C5_STEPS, H) - 1, 0)),
+            "fig3_new_last": mean_se(_share(res, H - 1, 1))}
+
+
+def table(res, steps=(1, 5, 10, 20, 40, 60, 100)):
+    """Fig. 3 at a few steps h (counted from 1, as Table 1): each source's probability by the
+    formula (the paper's curves) beside the measured share."""
+    H = res.counts.shape[0]
+    f = res.formula()
+    m = {"past": res.past, "new": res.new, "random": res.random}
+    rows = [{"h": h, **{f"{s}: {w}": f"{v[h - 1]:.3f}" for s in ("past", "new", "random")
+                        for w, v in (("formula", f[s]), ("measured", m[s]))}}
+            for h in steps if h <= H]
+    return frame(rows, "h")

@@ -1,0 +1,375 @@
+"""``python -m prlib.paper.reproduce``: execute every notebook with papermill under one
+configuration, then merge the claims into ``claims.json`` (and, for the paper's
+configuration, the README's claims table).
+
+The paper's configuration (``params/paper.yaml``) writes the committed
+``figures/`` and ``notebooks/``; any other writes ``build/<name>/`` (see
+:func:`prlib.paper.paths.output_for`).  Finished experiments are cached (``cache/``),
+so an interrupted run resumes where it stopped.  A bad params file is refused
+in one line before anything is touched.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import sys
+import time
+from pathlib import Path
+
+from . import config, parameters
+from ..checks import PrlibError
+from .claims import merge, order_key, sections_dir, show, stability, table
+from .parameters import NOTEBOOKS, notebooks
+from .paths import BUILD, FIGURES, ROOT, output_for, run_name
+from ..results import save_json
+
+README = ROOT / "README.md"
+TABLE_START, TABLE_END = "<!-- claims:start -->", "<!-- claims:end -->"
+#: Runs whose claims (and these figures) are also committed, under figures/<name>/.
+PUBLISH = {"repetitions100": ("fig02_exploration_baselines.png", "fig05_reuse_gain_and_probabilities.png",
+                              "fig07_library_size.png", "fig09_plpr_gain.png")}
+#: The published run whose verdicts decide (its per-run values give the stability at 10 runs).
+DECIDES = "repetitions100"
+PUBLISH_TITLES = {"repetitions100": "100 repetitions"}
+
+
+def overrides(cfg) -> dict:
+    """The flat keys where ``cfg`` differs from the paper's (what papermill injects)."""
+    paper = config.PAPER.flat()
+    return {k: v for k, v in cfg.flat().items() if v != paper[k]}
+
+
+def _ids(recs) -> str:
+    return ", ".join(r["id"] for r in recs) if recs else "none"
+
+
+def answer(decided: list[dict], paper: list[dict]) -> str:
+    """The README's one-paragraph answer, from the deciding run's records (``decided``) and
+    the paper-scale ones: which claims hold, which only under another reading (of which
+    kind), which are partial, inconclusive or not reproduced, which the domain cannot test."""
+    by = {}
+    for r in decided:
+        by.setdefault(r["verdict"], []).append(r)
+    runs = next((r["runs"] for r in decided if "runs" in r), "?")
+    other = by.get("reproduced under another reading", [])
+    kinds = "; ".join(f"{r['id']} under {r['reading']['label']} ({r['reading']['kind']})" if r.get("reading")
+                      else r["id"] for r in other)
+    partial = by.get("partially reproduced", [])
+    part_txt = "; ".join(f"{r['id']} (holds: " + ", ".join(p["part"] for p in r["parts"] if p["holds"] is True)
+                         + "; fails: " + ", ".join(p["part"] for p in r["parts"] if p["holds"] is False) + ")"
+                         for r in partial)
+    flips = [r["id"] for r in decided if r["verdict"] != "finding" and r.get("stability")
+             and r["stability"].get(r["verdict"], 0.0) < 0.8]
+    p10 = {r["id"]: r["verdict"] for r in paper}
+    differ = [r["id"] for r in decided if r["id"] in p10 and p10[r["id"]] != r["verdict"]]
+    return (f"**The answer, decided at {runs} runs.** Reproduced: {_ids(by.get('reproduced'))}. "
+            f"Reproduced only under another reading: {kinds or 'none'}. "
+            f"Partially reproduced: {part_txt or 'none'}. "
+            f"Inconclusive even at {runs} runs: {_ids(by.get('inconclusive'))}. "
+            f"Not reproduced: {_ids(by.get('not reproduced'))}. "
+            f"Not testable in this domain (premises not met): {_ids(by.get('premises not met'))}. "
+            f"Findings of ours: {_ids(by.get('finding'))}. "
+            f"At the paper's 10 runs the committed verdict differs for {_ids([{'id': c} for c in differ])}, "
+            f"and a draw of 10 of the {runs} runs gives the {runs}-run verdict in fewer than 80 % of "
+            f"draws for {_ids([{'id': c} for c in flips])} (the stability column).")
+
+
+def claims_section(paper: list[dict], decided: list[dict] | None) -> str:
+    """The README's claims section between the markers: the answer, then id | figure | the
+    paper | ours (95 % interval) at the deciding run | its verdict | the verdict at 10 runs |
+    the stability at 10 runs.  Without a deciding run, the paper-scale table alone."""
+    if not decided:
+        return table(paper)
+    v10 = {r["id"]: r["verdict"] for r in paper}
+    runs = next((r["runs"] for r in decided if "runs" in r), "?")
+    extra = {"verdict at 10 runs": v10,
+             "stability at 10 runs (share of 1000 10-run subsets)": {
+                 r["id"]: stability.text(r.get("stability", {})) for r in decided}}
+    rows = [{**r, "ours": r.get("ours", ""), "verdict": r["verdict"] + (
+        f" ({r['reading']['label']}: {r['reading']['kind']})" if r.get("reading") else "")} for r in decided]
+    # records the 100-run run has not (C14@<setting>: another map or K; notebook 08's findings,
+    # own target): their own value and verdict, in the claims' order
+    have = {r["id"] for r in rows}
+    rows += [{**r, "verdict": f"not run at {runs} runs"} for r in paper if r["id"] not in have]
+    rows.sort(key=lambda r: order_key(r["id"]))
+    for r in rows:
+        r.pop("runs", None)  # the table's first line is the answer's, not a scale note
+    body = table(rows, extra, columns=("paper", "ours", "verdict"))
+    body = body.replace("| id | figure | the paper | ours | verdict |",
+                        f"| id | figure | the paper | ours at {runs} runs (95 % interval) | verdict at {runs} runs |", 1)
+    return answer(decided, paper) + "\n\n" + body
+
+
+def update_readme(records: list[dict], decided: list[dict] | None = None) -> None:
+    text = README.read_text()
+    if TABLE_START not in text or TABLE_END not in text:
+        return
+    new = re.sub(re.escape(TABLE_START) + ".*?" + re.escape(TABLE_END),
+                 lambda _: TABLE_START + "\n" + claims_section(records, decided) + "\n" + TABLE_END, text, flags=re.S)
+    if new != text:
+        tmp = README.with_suffix(".md.tmp")
+        tmp.write_text(new)
+        os.replace(tmp, README)
+
+
+def published_column() -> dict:
+    """The verdicts of each published run (figures/<name>/claims.json) by claim id."""
+    import json
+
+    out = {}
+    for name in PUBLISH:
+        f = FIGURES / name / "claims.json"
+        if f.exists():
+            out[f"verdict, {PUBLISH_TITLES.get(name, name)}"] = {r["id"]: r["verdict"]
+                                                               for r in json.loads(f.read_text())}
+    return out
+
+
+def decided() -> list[dict] | None:
+    """The deciding run's records (figures/<DECIDES>/claims.json), if published."""
+    import json
+
+    f = FIGURES / DECIDES / "claims.json"
+    return json.loads(f.read_text()) if f.exists() else None
+
+
+#: What papermill and nbclient record of one execution (clock times, durations): dropped, so
+#: that a rerun that changes no number leaves the executed notebook as it was.
+_TIMING = ("start_time", "end_time", "duration")
+
+
+def _machine_free(path: Path, source: Path, target: Path) -> None:
+    """Keep only what the notebook computes: papermill's absolute paths made relative, its
+    and nbclient's clock times and durations removed (``make reproduce && git diff
+    --exit-code`` is the reproducibility check; the times go to ``timings.json``)."""
+    import nbformat
+
+    nb = nbformat.read(path, as_version=4)
+    meta = nb.metadata.get("papermill", {})
+    for key, p in (("input_path", source), ("output_path", target)):
+        if key in meta:
+            meta[key] = os.path.relpath(p, ROOT) if p.is_relative_to(ROOT) else p.name
+    nb.metadata.get("language_info", {}).pop("version", None)  # the Python build's, not the run's
+    for cell in [nb, *nb.cells]:
+        cell.metadata.pop("execution", None)
+        for key in _TIMING:
+            cell.metadata.get("papermill", {}).pop(key, None)
+    nbformat.write(nb, path)
+
+
+#: Notebooks run in two lanes at once, each in order: a lane's notebooks read only
+#: experiments of their own lane (notebook 03 reads 01's, 05 and 07 read 04's), so no
+#: experiment is computed twice, and one lane's start-up and plotting overlap the other's
+#: kernels.  Results do not depend on it: every run has its own stream.
+LANES = (("01", "02", "03", "06"), ("04", "05", "07", "08"))
+#: Notebooks beyond ``make reproduce``'s budget: run only when named (``--only 08``, ``make
+#: beyond-structure``); their executed copies, figures and claims are committed and merged.
+OWN_TARGET = ("08",)
+
+
+def _execute(nb: Path, target: Path, params: dict, label: str) -> float:
+    """Execute one notebook into ``target`` (a temporary file, then renamed); its seconds."""
+    import papermill as pm
+
+    # A section (and its numbers) left by an earlier run must not outlive a failure of this one.
+    for f in (f"{nb.name[:2]}.json", f"{nb.name[:2]}.numbers.json"):
+        (sections_dir() / f).unlink(missing_ok=True)
+    print(f"[reproduce{label}] {nb.name} ...", flush=True)
+    params = {k: v for k, v in params.items() if k in parameters.declared(nb)}  # what it reads
+    t0 = time.perf_counter()
+    tmp = target.with_name(f".{target.stem}.running.ipynb")
+    try:
+        pm.execute_notebook(str(nb), str(tmp), parameters=params, kernel_name="python3",
+                            cwd=str(ROOT), progress_bar=False, log_output=False)
+        _machine_free(tmp, nb, target)
+        os.replace(tmp, target)  # the executed notebook replaces the old one whole
+    finally:
+        tmp.unlink(missing_ok=True)
+    dt = time.perf_counter() - t0
+    print(f"[reproduce{label}] {nb.name}: {dt:.1f} s", flush=True)
+    return dt
+
+
+def _lane(nbs: list, nb_out: Path, params: dict, label: str) -> dict:
+    return {nb.stem: round(_execute(nb, nb_out / nb.name, params, label), 2) for nb in nbs}
+
+
+def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
+    """Execute the notebooks under ``cfg`` (in :data:`LANES`); returns the merged claims."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    paper = cfg == config.PAPER
+    base = out if out is not None else (None if paper else BUILD / run_name(cfg))
+    figs = output_for(cfg, FIGURES if base is None else base / "figures")  # the checkout's, from any folder
+    nb_out = NOTEBOOKS if base is None else base / "notebooks"
+    nb_out.mkdir(parents=True, exist_ok=True)
+    os.environ["PAPERMILL_EXECUTION"] = "1"  # no tqdm bars inside the notebooks
+    # The paper's run injects nothing: its notebooks choose figures/ themselves, and the
+    # committed notebooks keep no injected cell that would point nbval's reruns there.
+    params = {} if base is None else {
+        **overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.is_relative_to(ROOT) else str(figs)}
+    chosen = [nb for nb in notebooks() if any(nb.name.startswith(o) for o in only)] if only else \
+        [nb for nb in notebooks() if nb.name[:2] not in OWN_TARGET]
+    if not chosen:
+        raise config.ConfigError(f"--only: no notebook starts with {' or '.join(only)}; the notebooks are "
+                                 + ", ".join(nb.name[:2] for nb in notebooks()))
+    lanes = [[nb for nb in chosen if nb.name[:2] in lane] for lane in LANES]
+    lanes[0] += [nb for nb in chosen if not any(nb.name[:2] in lane for lane in LANES)]
+    lanes = [lane for lane in lanes if lane]
+    t_all = time.perf_counter()
+    with ThreadPoolExecutor(max_workers=len(lanes)) as pool:  # each notebook is its own kernel process
+        done = [pool.submit(_lane, lane, nb_out, params, label) for lane in lanes]
+        timings = {k: v for f in done for k, v in f.result().items()}
+    timings = {nb.stem: timings[nb.stem] for nb in chosen}
+    timings["total"] = round(time.perf_counter() - t_all, 2)
+    records = merge()
+    if not only:  # the machine's, not the reproduction's: never in the committed figures/
+        save_json((base or BUILD) / "timings.json", {"run": "paper" if paper else run_name(cfg),
+                                                     "seconds": timings})
+    return records
+
+
+def readings_factorial(params: str = "paper", scheduler: str | None = None) -> int:
+    """``make readings``: every reading set of the full factorial
+    (:func:`prlib.paper.experiments.factorial.readings`), its answers in
+    ``figures/readings/factorial.json`` (the paper's settings; others under build/), then
+    notebook 06 on them.  The machine's time goes to build/timings-readings.json."""
+    from .experiments import factorial as F
+
+    config.load(params)  # a bad params file is refused before anything runs
+    t0 = time.perf_counter()
+    path = F.readings(params, scheduler)
+    t1 = time.perf_counter()
+    print(f"[readings] wrote {path.relative_to(ROOT) if path.is_relative_to(ROOT) else path} "
+          f"({t1 - t0:.1f} s)")
+    if F.output(params) == FIGURES / "readings" / "factorial.json":
+        run(config.PAPER, None, ["06"])
+    seconds = {"factorial": round(t1 - t0, 1), "total": round(time.perf_counter() - t0, 1)}
+    save_json(BUILD / "timings-readings.json", {"params": params, "scheduler": scheduler or "local",
+                                                "seconds": seconds})
+    print(f"[readings] total {seconds['total']:.1f} s")
+    return 0
+
+
+def readings_100() -> int:
+    """``make readings-100``: the factorial's best-fit and most-claims sets at 100
+    repetitions (:func:`prlib.paper.experiments.factorial.repetitions100`), their claims to
+    ``figures/readings/repetitions100.json``."""
+    from .experiments import factorial as F
+
+    t0 = time.perf_counter()
+    path = F.repetitions100()
+    print(f"[readings-100] wrote {path.relative_to(ROOT)} ({time.perf_counter() - t0:.1f} s)")
+    return 0
+
+
+def premises(long: bool = False) -> int:
+    """``make premises``: C14 and C15 on every premise setting (the office at ``premise_episodes``, ``premise_maps`` at ``premise_map_episodes``)
+    (:mod:`prlib.paper.experiments.sec52_premises`) into ``figures/premises/premises.json``, then
+    notebook 05 again (it reads that file) and the claims table.  ``long`` (``make
+    premises-long``): the premises of ``LONG`` (the office at K = 50 000), on the executions
+    drawn before the run (``compute_long``), into ``figures/premises/premises-long.json`` instead."""
+    from .experiments import sec52_premises as P
+
+    t0 = time.perf_counter()
+    path = P.write(config.PAPER, long=long)
+    print(f"[premises] wrote {path.relative_to(ROOT)} ({time.perf_counter() - t0:.1f} s)")
+    records = run(config.PAPER, None, ["05"])
+    update_readme(records, decided())
+    print(f"[premises] total {time.perf_counter() - t0:.1f} s")
+    return 0
+
+
+class _Parser(argparse.ArgumentParser):
+    """Command-line errors in one line, as every other refusal."""
+
+    def error(self, message):
+        print(f"error: {message} (see --help)", file=sys.stderr)
+        sys.exit(2)
+
+
+def main(argv=None) -> int:
+    """The command line; a bad input is one line on stderr and a non-zero exit, never a traceback."""
+    try:
+        return _main(argv)
+    except PrlibError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except Exception as exc:  # a notebook that failed (papermill), a file that could not be written ...
+        what = f"{getattr(exc, 'ename', type(exc).__name__)}: {getattr(exc, 'evalue', exc)}"
+        print(f"error: {' '.join(what.split())}", file=sys.stderr)
+        return 1
+
+
+def _main(argv=None) -> int:
+    ap = _Parser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--params", default="paper",
+                    help="a params file, or a packaged one by name: " + ", ".join(config.PARAMS))
+    ap.add_argument("--output", default=None,
+                    help="write figures, claims and executed notebooks here (never the committed "
+                         "figures/ unless the params are the paper's)")
+    ap.add_argument("--only", nargs="*", default=None, help="notebook name prefixes, e.g. 01 03")
+    ap.add_argument("--readings", action="store_true",
+                    help="run every reading set of the full factorial under --params (records in "
+                         "build/readings/factorial/), write its answers (figures/readings/factorial.json "
+                         "for the paper's settings) and execute notebook 06")
+    ap.add_argument("--readings-100", action="store_true",
+                    help="run the factorial's best-fit and most-claims sets at 100 repetitions "
+                         "(figures/readings/repetitions100.json)")
+    ap.add_argument("--scheduler", default=None,
+                    help="with --readings: a Dask scheduler address (tcp://host:8786); "
+                         "default: the local cores")
+    ap.add_argument("--premises", action="store_true",
+                    help="run C14 and C15 on every premise setting (map x K) into "
+                         "figures/premises/premises.json and execute notebook 05")
+    ap.add_argument("--premises-long", action="store_true",
+                    help="the same for the office at K = 50 000 into figures/premises/premises-long.json")
+    args = ap.parse_args(argv)
+    if args.readings:
+        return readings_factorial(args.params, args.scheduler)
+    if args.readings_100:
+        return readings_100()
+    if args.premises or args.premises_long:
+        return premises(long=args.premises_long)
+    try:
+        cfg = config.load(args.params)
+        out = Path(args.output).resolve() if args.output else None
+        if out is not None and out == FIGURES.resolve().parent and cfg != config.PAPER:
+            raise config.ConfigError(f"--output: {out} would overwrite the committed notebooks")
+    except config.ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+    name = "paper" if cfg == config.PAPER else run_name(cfg)
+    if name != "paper" and out is None:
+        print(f"[reproduce] {Path(args.params).name} is not the paper's configuration: writing to "
+              f"build/{name}/")
+    try:
+        records = run(cfg, out, args.only)
+    except config.ConfigError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    if name in PUBLISH and out is None and not args.only:
+        dest = FIGURES / name
+        dest.mkdir(parents=True, exist_ok=True)
+        src = BUILD / name / "figures"
+        for f in ("claims.json", "runs.npz", *PUBLISH[name]):
+            tmp = dest / f".{f}.tmp"
+            shutil.copyfile(src / f, tmp)
+            os.replace(tmp, dest / f)
+        stability.add_stability(dest)  # the share of 10-run subsets giving each verdict
+        print(f"[reproduce] published claims.json, runs.npz and {len(PUBLISH[name])} figures to figures/{name}/")
+        paper_claims = FIGURES / "claims.json"
+        if paper_claims.exists():
+            update_readme(json.loads(paper_claims.read_text()), decided())
+    if name == "paper" and out is None and (not args.only or set(args.only) <= set(OWN_TARGET)):
+        update_readme(records, decided())
+    print(show(records).to_string())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
