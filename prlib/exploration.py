@@ -59,8 +59,7 @@ def strategy(name: "Strategy | str", exploration: ExplorationParams = Exploratio
     if not isinstance(name, str):
         raise PrlibError(f"strategy: expected a strategy name ({', '.join(STRATEGY_NAMES)}) or a "
                          f"Strategy, got {show(name)}")
-    key = {"greedy": "1-greedy", "epsilon-greedy": "egreedy", "e-greedy": "egreedy"}.get(name, name)
-    check_choice("strategy", key, STRATEGY_NAMES)
+    key = check_choice("strategy", name, STRATEGY_NAMES)
     return {"random": Strategy("random", kernels.RANDOM),
             "1-greedy": Strategy("1-greedy", kernels.GREEDY),
             "egreedy": Strategy("egreedy", kernels.EGREEDY, deps=exploration.eps_step),

@@ -249,7 +249,8 @@ def reuse_gain(past_policy, task: Task | str, **kwargs) -> tuple[float, float]:
 def most_useful_policy(library, task: Task | str, **kwargs) -> tuple[int, np.ndarray]:
     """Eq. 3: the index of the library policy of largest reuse gain on
     ``task``, and every policy's reuse gain."""
-    t = as_task(task, check_domain("domain", kwargs.pop("domain", None)))
+    domain = check_domain("domain", kwargs.pop("domain", None))
+    t = as_task(task, domain or getattr(library, "domain", None))  # a PolicyLibrary's own domain
     policies = library_policies(library, t.domain)
     if len(policies) == 0:
         raise PrlibError("library: empty; Eq. 3 needs at least one policy")
@@ -344,7 +345,7 @@ def prq_learning(task: Task | str, library, runs: int = 10, seed: int = 0,
     An empty library is plain fully greedy Q-learning.  The first k episodes
     of a run do not depend on K, so a run with K = k gives the Q of episode k.
     """
-    t = as_task(task, domain)
+    t = as_task(task, domain or getattr(library, "domain", None))  # a PolicyLibrary's own domain
     pol = library_policies(library, t.domain)
     runs = check_int("runs", runs, 1)
     check_run_memory(runs, q.episodes, t.domain, per_episode=16 + (16 * (len(pol) + 1) if trace else 0),

@@ -151,22 +151,46 @@ class PRQParams(_Section):
     """Its increment per episode (Sec. 6.1: 0.05)."""
 
 
+#: The roles of a reading: it changes the dynamics (every run), one algorithm's model, or
+#: only how a value is measured.
+DYNAMICS, MODEL, MEASUREMENT = "dynamics", "model", "measurement"
+
+
+def _r(default, role: str, alternatives: tuple, check: tuple = ()):
+    """A reading: its default, role and the alternatives run (checked as a choice of them
+    unless ``check`` says otherwise)."""
+    kind, *rng = check or ("choice", alternatives)
+    return field(default=default, metadata={"check": (kind, *rng), "role": role,
+                                            "alternatives": alternatives})
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """The readings of the dynamics as one value (:data:`DYNAMICS_READINGS`)."""
+
+    wall: str
+    gain: str
+    noise: str
+    starts: str
+    policy_ties: str
+
+
 @dataclass(frozen=True)
 class Readings(_Section):
     """Every choice the paper leaves open, with the reading the text supports best
     as the default (argued in docs/readings.md)."""
 
-    wall: str = _f("path", "choice", ("path", "endpoint"))
+    wall: str = _r("path", DYNAMICS, ("path", "endpoint"))
     """How a wall blocks a move (Sec. 6: "an action that would crash it into a wall keeps
     the robot in its original position"): ``path`` blocks a move whose straight path ends
     in or passes through a wall cell; ``endpoint`` checks only the cell where it ends."""
-    gain: str = _f("h-1", "choice", ("h-1", "h"))
+    gain: str = _r("h-1", DYNAMICS, ("h-1", "h"))
     """Gain of a goal reached on the h-th action (h = 1 .. H): ``h-1`` gives gamma**(h-1)
     (Eq. 1's sum starts at h = 0); ``h`` gives gamma**h (Table 1 counts from h = 1)."""
-    nu_sec63: float = _f(0.95, "float", 0.0, 1.0)
+    nu_sec63: float = _r(0.95, MODEL, (0.95, 0.05), ("float", 0.0, 1.0))
     """upsilon of pi-reuse in the experiments of Sec. 6.3: the text prints 0.05, while it
     says it uses "the same parameter setting" as Sec. 6.1, whose value is 0.95."""
-    w_omega: str = _f("running", "choice", ("running", "greedy"))
+    w_omega: str = _r("running", MODEL, ("running", "greedy"))
     """W_Omega, the gain of the policy being learned, in Eq. 4 and Eq. 6: ``running`` is
     Table 2's W_0 (mean gain of every episode that chose Pi_Omega); ``greedy`` the gain of
     following the current Pi_Omega greedily (Sec. 4.3's words): in Eq. 4 a mean over its
@@ -176,36 +200,42 @@ class Readings(_Section):
     (a running mean up to w_window episodes, then an exponential one of that length; ours)."""
     w_eval_episodes: int = _f(500, "int", 1)
     """``w_omega = "greedy"``: episodes of the greedy evaluation of Pi_Omega for Eq. 6 (ours)."""
-    eq4: str = _f("sample", "choice", ("sample", "argmax"))
+    eq4: str = _r("sample", MODEL, ("sample", "argmax"))
     """Eq. 4 is printed as an arg max over P, the text says each policy "is chosen with
     probability" P: ``sample`` draws from P; ``argmax`` takes its largest (ties at random)."""
-    first_task: str = _f("egreedy", "choice", ("egreedy", "1-greedy", "boltzmann", "random"))
+    first_task: str = _r("egreedy", MODEL, ("egreedy", "1-greedy"),
+                         ("choice", ("egreedy", "1-greedy", "boltzmann", "random")))
     """PLPR's first task, met with an empty library (Sec. 5.1: "any exploration strategy
     could be used but" pi-reuse): the strategy of Fig. 2 it is learned with."""
 
-    noise: str = _f("xy", "choice", ("xy", "along", "after"))
+    noise: str = _r("xy", DYNAMICS, ("xy", "along", "after"))
     """Where Sec. 6's noise goes ("The final position after executing an action is modified
     by adding a random value ... uniform ... (-0.20, 0.20)"): ``xy`` on both coordinates,
     with the unit move, the whole move checked against the walls; ``along`` only along the
     move's direction; ``after`` in two stages (the public re-implementation
     zhuyifengzju/Policy-Reuse): the unit move, blocked if it ends in a wall, then the noise
     on both coordinates, rejected alone if it is blocked."""
-    curve: str = _f("window", "choice", ("window", "running"))
+    curve: str = _r("window", MEASUREMENT, ("window", "running"))
     """How a learning curve's "average gain" is read at an episode: ``window`` the mean gain
     of the episodes of a window ending there (e.g. 401-500, the last 200); ``running``
     Eq. 1's average over every episode up to it.  Measurement only: no run depends on it."""
-    scratch_schedule: str = _f("per-task", "choice", ("per-task", "continued"))
+    scratch_schedule: str = _r("per-task", MODEL, ("per-task", "continued"))
     """Fig. 9(b)'s from-scratch strategies on a sequence of tasks: ``per-task`` restarts the
     epsilon and tau schedules of Sec. 6 at 0 with every task; ``continued`` runs them on over
     the tasks of the sequence (task t starts at episode t K of the schedule)."""
-    starts: str = _f("free", "choice", ("free", "room"))
+    starts: str = _r("free", DYNAMICS, ("free", "room"))
     """Where an episode starts ("a random position in the environment", Sec. 3): ``free``
     a uniform free cell other than the goal (rooms, corridors, doors); ``room`` a uniform
     room cell other than the goal."""
-    policy_ties: str = _f("first", "choice", ("first", "random"))
+    policy_ties: str = _r("first", DYNAMICS, ("first", "random"))
     """The stored greedy policy arg max_a Q(s, a) where actions tie (unvisited states
     among them): ``first`` the first action in N, E, S, W order; ``random`` one of the
     tied actions drawn uniformly (the rule of the episodes' greedy steps)."""
+
+    @property
+    def dynamics(self) -> Dynamics:
+        """The readings of the dynamics, as one value."""
+        return Dynamics(**{k: getattr(self, k) for k in DYNAMICS_READINGS})
 
     @property
     def name(self) -> str:
@@ -216,13 +246,20 @@ class Readings(_Section):
         return "+".join(diff) or "default"
 
 
-#: The values of each reading that the notebooks and the readings matrix run
-#: (the default first; ``noise`` has two alternatives).
-ALTERNATIVES = {"wall": ("path", "endpoint"), "gain": ("h-1", "h"), "nu_sec63": (0.95, 0.05),
-                "w_omega": ("running", "greedy"), "eq4": ("sample", "argmax"),
-                "first_task": ("egreedy", "1-greedy"), "noise": ("xy", "along", "after"),
-                "curve": ("window", "running"), "scratch_schedule": ("per-task", "continued"),
-                "starts": ("free", "room"), "policy_ties": ("first", "random")}
+def _of(role: str) -> tuple:
+    return tuple(f.name for f in fields(Readings) if f.metadata.get("role") == role)
+
+
+#: Each reading's values that the notebooks and the factorial run (the default first), from
+#: the declarations above; the other fields of :class:`Readings` are settings of a reading.
+ALTERNATIVES = {f.name: f.metadata["alternatives"] for f in fields(Readings) if "alternatives" in f.metadata}
+#: The readings of the dynamics: every episode, its gain, and the greedy policy stored from
+#: its Q (:attr:`Readings.dynamics`).  The engine, the cache keys and the factorial use them.
+DYNAMICS_READINGS = _of(DYNAMICS)
+#: The readings of one algorithm's model (W_Omega, Eq. 4, Sec. 6.3's upsilon, ...).
+MODEL_READINGS = _of(MODEL)
+#: The readings of how a value is measured; no run depends on them.
+MEASUREMENT_READINGS = _of(MEASUREMENT)
 
 
 @dataclass(frozen=True)
@@ -252,8 +289,8 @@ class TheoryParams(_Section):
 def as_section(name: str, value, cls):
     """A section ``cls`` given as itself or as a dict of its fields (which becomes the
     section); anything else is refused, naming the parameter ``name``."""
-    if isinstance(value, cls):
-        return value
+    if isinstance(value, cls) or getattr(value, "view_of", None) is cls:
+        return value  # a section, or an experiment's read-only view of one
     names = [f.name for f in fields(cls)]
     if isinstance(value, Mapping):
         bad = [k for k in value if k not in names]

@@ -102,11 +102,9 @@ def test_plpr_sequence_on_a_map_of_ones_own(user):
     prog = textwrap.dedent("""
         import inspect, sys
         from prlib import library
-        if not hasattr(library, "plpr_sequence"):
-            print("MISSING"); sys.exit(0)
-        from prlib.paper.config import QParams
+        from prlib.settings import QParams
         from prlib.domain import Domain
-        from prlib.paper.experiments.sec63_plpr import PLPRRun
+        from prlib.library import PLPRRun
         rooms = Domain.from_text("rrr-rrr\\nrrrdrrr\\nrrr-rrr\\n--d-d--\\nrrr-rrr\\nrrrdrrr\\nrrr-rrr", name="mine")
         goals = [(0, 0), (6, 0), (0, 6), (6, 6)]
         kw = {"q": QParams(episodes=100)} if "q" in inspect.signature(library.plpr_sequence).parameters else {}
@@ -118,8 +116,6 @@ def test_plpr_sequence_on_a_map_of_ones_own(user):
         print("OK")
     """)
     r = run(user, sys.executable, "-c", prog)
-    if "MISSING" in r.stdout:
-        pytest.skip("prlib.library.plpr_sequence is not on this branch yet (another issue builds it)")
     assert "OK" in r.stdout
 
 

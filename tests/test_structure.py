@@ -1,5 +1,7 @@
-"""The package's structure (issue 9): no import cycle anywhere in prlib, not even one
-hidden in a function-level import, and gymnasium imported only by prlib.envs."""
+"""The package's structure: two layers, the algorithms (prlib/) under the reproduction of the
+paper (prlib/paper/), one way down; no import cycle anywhere in prlib, not even one hidden in
+a function-level import; gymnasium imported only by prlib.envs; no class that passes for
+another."""
 import ast
 from pathlib import Path
 
@@ -91,3 +93,34 @@ def test_one_jitted_module():
     jitted = [module_name(p) for p in PKG.rglob("*.py") if "from numba import" in p.read_text()
               and ("njit" in p.read_text() or "@jit" in p.read_text())]
     assert jitted == ["prlib.kernels"]
+
+
+def test_the_algorithms_import_nothing_of_the_reproduction():
+    """Every module outside prlib/paper/ (kernels, exploration, reuse, library, domain, theory,
+    transfer, envs, settings ...) imports no module of prlib.paper, at any depth of the file."""
+    g = graph()
+    crossing = {m: sorted(i for i in imps if i == "prlib.paper" or i.startswith("prlib.paper."))
+                for m, imps in g.items() if not m.startswith("prlib.paper")}
+    assert {m: i for m, i in crossing.items() if i} == {}
+    assert "prlib.paper.experiments.factorial" in g and "prlib.kernels" in g  # the graph sees both layers
+
+
+def test_the_layer_check_sees_a_crossing(tmp_path):
+    """imports() resolves a relative import out of the algorithms into prlib.paper."""
+    f = PKG / "_probe_layer.py"
+    f.write_text("from .paper.experiments import base\n")
+    try:
+        assert "prlib.paper.experiments.base" in imports(f)
+    finally:
+        f.unlink()
+
+
+def test_no_class_overrides_its_class():
+    """No ``__class__`` property or assignment in prlib: a view of a section says what it
+    shows (``view_of``) instead of passing for it."""
+    users = [module_name(p) for p in PKG.rglob("*.py")
+             if any(isinstance(n, (ast.FunctionDef, ast.Assign)) and (
+                 getattr(n, "name", None) == "__class__"
+                 or any(getattr(t, "attr", getattr(t, "id", None)) == "__class__" for t in getattr(n, "targets", ())))
+                 for n in ast.walk(ast.parse(p.read_text())))]
+    assert users == []

@@ -35,6 +35,7 @@ from ...checks import PrlibError, check_choice, show
 from ..config import as_config
 from ...domain import MAPS, load_map
 from ..paths import cache_dir
+from ...settings import DYNAMICS_READINGS
 from ...results import Result, ResultFileError, load_npz, save_npz  # noqa: F401  (Result: the base of every result)
 
 PKG = Path(__file__).resolve().parents[2]  # prlib/
@@ -43,6 +44,17 @@ PKG = Path(__file__).resolve().parents[2]  # prlib/
 #: (``plots``, ``claims`` and the notebooks are not among them.)
 CORE = ("checks", "kernels", "domain", "exploration", "reuse", "library", "streams", "results",
         "paper/experiments/base")
+
+
+def readings(*names: str) -> tuple:
+    """The ``reads=`` paths of the readings ``names``."""
+    return tuple(f"readings.{n}" for n in names)
+
+
+#: What every episode reads: the readings of the dynamics but the stored policy's ties.
+EPISODE = readings(*(n for n in DYNAMICS_READINGS if n != "policy_ties"))
+#: What a run that stores greedy policies reads: every reading of the dynamics.
+DYNAMICS = readings(*DYNAMICS_READINGS)
 
 
 def source_hash(modules) -> str:
@@ -70,9 +82,9 @@ class _View:
         self._obj, self._allowed, self._where, self._exp = obj, allowed, where, exp
 
     @property
-    def __class__(self):
-        """A view passes for the section it shows (``isinstance``), so the argument
-        checks of the functions it is given to accept it."""
+    def view_of(self) -> type:
+        """The class of the section shown: the argument checks of the algorithms
+        (:func:`prlib.settings.as_section`) accept a view where that section is expected."""
         return type(self._obj)
 
     def __getattr__(self, name):

@@ -49,20 +49,18 @@ import numpy as np
 from .. import config
 from ..claims.readings import CLAIMS_C1_C13
 from ..paths import BUILD
+from ...settings import DYNAMICS_READINGS, MEASUREMENT_READINGS
 from ...progress import progress
 from ...results import save_json
 from ..sweep import grid, sweep_unordered
 
-#: The readings crossed in the factorial and their values, the default first.
-FACTORS = {"wall": ("path", "endpoint"), "gain": ("h-1", "h"), "nu_sec63": (0.95, 0.05),
-           "w_omega": ("running", "greedy"), "eq4": ("sample", "argmax"),
-           "first_task": ("egreedy", "1-greedy"), "noise": ("xy", "along", "after"),
-           "curve": ("window", "running"), "scratch_schedule": ("per-task", "continued")}
 #: Readings that change every run, run alone from the default (and, later, with the
 #: best-fit and most-claims sets) rather than crossed.
-ALONE = {"starts": ("free", "room"), "policy_ties": ("first", "random")}
+ALONE = {k: config.ALTERNATIVES[k] for k in ("starts", "policy_ties")}
+#: The readings crossed in the factorial and their values, the default first: every other.
+FACTORS = {k: v for k, v in config.ALTERNATIVES.items() if k not in ALONE}
 #: Readings no run depends on.
-MEASUREMENT = ("curve",)
+MEASUREMENT = MEASUREMENT_READINGS
 #: Readings only Fig. 9(b)'s from-scratch runs depend on.
 SCRATCH_ONLY = ("scratch_schedule",)
 ROOT = BUILD / "readings" / "factorial"
@@ -270,7 +268,7 @@ def judge_claims(cfg, audit: bool = False) -> dict:
 #: Fig. 2's baselines and the past policies; PRQ-Learning's runs add W_Omega and Eq. 4.
 #: They are run first, once per distinct value, so that no two workers compute the same
 #: run at once; the cache keys, not these tuples, decide what is reused.
-DYNAMICS = ("wall", "gain", "noise", "starts", "policy_ties")
+DYNAMICS = DYNAMICS_READINGS
 PRQ = DYNAMICS + ("w_omega", "eq4")
 
 

@@ -27,7 +27,7 @@ from ... import theory
 from ..config import PRQParams, QParams, Readings, ReuseParams
 from ...domain import held_out_tasks
 from ...reuse import prq
-from .base import Result, experiment
+from .base import DYNAMICS, EPISODE, Result, experiment
 from .sec63_plpr import PLPRRun, plpr, tasks
 
 #: Draws of :func:`prlib.theory.eta_exact_estimator` per execution (ours).
@@ -69,8 +69,7 @@ class Optimal(Result):
 
 @experiment("sec52/optimal", result=Optimal, modules=("theory", "paper/experiments/sec63_plpr"),
             reads=("q.gamma", "q.horizon", "plpr.n_tasks", "plpr.task_seed", "theory.n_held_out",
-                   "theory.optimal_episodes", "theory.model_samples", "readings.wall",
-                   "readings.gain", "readings.noise", "readings.starts"))
+                   "theory.optimal_episodes", "theory.model_samples", *EPISODE))
 def optimal(c) -> Optimal:
     """W* of the tasks and of the held-out tasks: value iteration on a Monte Carlo cell
     model (stream ``model``), the planned policy followed ``optimal_episodes`` episodes
@@ -104,7 +103,7 @@ class ReuseMatrix(Result):
 
 
 @experiment("sec52/reuse-matrix", result=ReuseMatrix, needs=(optimal,), modules=("theory",),
-            reads=("q", "reuse.psi", "readings.nu_sec63", "readings.wall", "readings.gain", "readings.noise", "readings.starts",
+            reads=("q", "reuse.psi", "readings.nu_sec63", *EPISODE,
                    "theory.replicate_pairs"))
 def reuse_matrix(c, opt: Optimal) -> ReuseMatrix:
     """W_ij for every task i and goal j (stream ``matrix``), and ``replicate_pairs`` random
@@ -177,7 +176,7 @@ _REFS = ("W_max_one", "W_max_one_se", "W_max_learn", "W_max_learn_se", "W_pi", "
 
 
 @experiment("sec52/audit", result=Audit, needs=(plpr, optimal, reuse_matrix), modules=("theory",),
-            reads=("q", "reuse.psi", "readings.nu_sec63", "readings.wall", "readings.gain", "readings.noise", "readings.starts",
+            reads=("q", "reuse.psi", "readings.nu_sec63", *EPISODE,
                    "theory.theory_deltas", "theory.confirm", "theory.learn_runs",
                    "theory.theory_eval_episodes"))
 def audit(c, run: PLPRRun, opt: Optimal, M: ReuseMatrix) -> Audit:
@@ -224,9 +223,8 @@ class HeldOut(References):
 
 
 @experiment("sec52/held-out", result=HeldOut, needs=(plpr, optimal, reuse_matrix), modules=("theory",),
-            reads=("q", "reuse.psi", "prq", "readings.nu_sec63", "readings.wall", "readings.gain", "readings.noise", "readings.starts",
-                   "readings.policy_ties", "readings.eq4", "readings.w_omega", "readings.w_window", "theory.theory_deltas",
-                   "theory.confirm", "theory.learn_runs", "theory.theory_eval_episodes"))
+            reads=("q", "reuse.psi", "prq", "readings.nu_sec63", *DYNAMICS, "readings.eq4", "readings.w_omega",
+                   "readings.w_window", "theory.theory_deltas", "theory.confirm", "theory.learn_runs", "theory.theory_eval_episodes"))
 def held_out(c, run: PLPRRun, opt: Optimal, M: ReuseMatrix) -> HeldOut:
     """One PRQ-Learning run per (delta, execution, held-out task): stream
     ``delta-<d>/prq``; then the references (``delta-<d>/w-max-one`` ...)."""

@@ -24,15 +24,14 @@ from ...exploration import learn, strategy
 from ...results import name_index
 from ...progress import progress
 from ...reuse import evaluate, prq as prq_runs, reuse_runs
-from .base import Result, experiment
+from .base import DYNAMICS, EPISODE, Result, experiment
 
 #: The tasks whose policies are Pi_1 .. Pi_5 (Fig. 1 (a)-(e)).
 PAST_TASKS = ("omega1", "omega2", "omega3", "omega4", "omega5")
 #: The libraries of Sec. 6.2, as the indices i of their Pi_i.
 LIBRARIES = {"L1": (2, 3, 4), "L2": (1, 2, 3, 4), "L3": (2, 3, 4, 5)}
 #: What PRQ-Learning reads of the readings (:func:`prlib.reuse.prq`).
-PRQ_READINGS = ("readings.wall", "readings.gain", "readings.noise", "readings.starts",
-                "readings.eq4", "readings.w_omega", "readings.w_window")
+PRQ_READINGS = (*EPISODE, "readings.eq4", "readings.w_omega", "readings.w_window")
 
 
 # ------------------------------------------------------------------ the past policies
@@ -80,8 +79,7 @@ def _learn_past(c, episodes: int, runs: int) -> PastPolicies:
     return PastPolicies(np.array(PAST_TASKS), **{k: np.array(v) for k, v in out.items()})
 
 
-_PAST_READS = ("q.alpha", "q.gamma", "q.horizon", "past.past_eval_episodes", "readings.wall",
-               "readings.gain", "readings.noise", "readings.starts", "readings.policy_ties")
+_PAST_READS = ("q.alpha", "q.gamma", "q.horizon", "past.past_eval_episodes", *DYNAMICS)
 
 
 @experiment("sec62/past", result=PastPolicies,
@@ -112,7 +110,7 @@ class ReuseGains(Result):
 
 
 @experiment("sec62/reuse-gains", result=ReuseGains, needs=(past,),
-            reads=("runs", "q", "reuse", "readings.wall", "readings.gain", "readings.noise", "readings.starts"))
+            reads=("runs", "q", "reuse", *EPISODE))
 def reuse_gains(c, p: PastPolicies) -> ReuseGains:
     """One pi-reuse run of K episodes per policy and run; one stream per policy."""
     n, omega = len(p.policies), task("omega")

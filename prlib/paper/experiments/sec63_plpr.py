@@ -19,7 +19,7 @@ from ...exploration import Strategy, learn, strategy
 from ...results import name_index
 from ...library import PLPRRun, plpr_sequence
 from ...progress import progress
-from .base import Result, experiment
+from .base import EPISODE, Result, experiment
 
 
 def tasks(c) -> list:
@@ -93,7 +93,7 @@ class Scratch(Result):
 
 
 @experiment("sec63/scratch", result=Scratch, needs=(orders,),
-            reads=("q", "exploration", "plpr.strategies", "readings.wall", "readings.gain", "readings.noise", "readings.starts",
+            reads=("q", "exploration", "plpr.strategies", *EPISODE,
                    "readings.scratch_schedule"))
 def scratch(c, o: Orders) -> Scratch:
     """Fig. 9(b): the task sequences of :func:`plpr`, each task learned from Q = 0.

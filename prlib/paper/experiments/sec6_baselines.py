@@ -9,7 +9,7 @@ import numpy as np
 from ...domain import task
 from ...exploration import STRATEGY_NAMES, learn, strategy
 from ...results import name_index
-from .base import Result, experiment
+from .base import EPISODE, Result, experiment
 
 
 @dataclass
@@ -25,7 +25,7 @@ class Baselines(Result):
 
 
 @experiment("sec6/fig2", result=Baselines,
-            reads=("runs", "q", "exploration", "readings.wall", "readings.gain", "readings.noise", "readings.starts"))
+            reads=("runs", "q", "exploration", *EPISODE))
 def fig2(c) -> Baselines:
     """Fig. 2: every strategy learns Omega ``runs`` times; one stream per strategy."""
     omega = task("omega")
