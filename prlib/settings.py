@@ -136,7 +136,7 @@ class ReuseParams(_Section):
     """pi-reuse (Table 1, Sec. 6.1)."""
 
     psi: float = _f(1.0, "float", 0.0, 1.0)
-    """psi, the probability of following the past policy at step 0 (Sec. 6.1: 1)."""
+    """psi, the probability of following the past policy at the first step, h = 1 (Sec. 6.1: 1)."""
     nu: float = _f(0.95, "float", 0.0, 1.0)
     """upsilon, its decay per step, psi_h = psi nu**(h-1) at the h-th step, h = 1 .. H (Sec. 6.1: 0.95; Sec. 6.3: see Readings)."""
 

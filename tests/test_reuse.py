@@ -3,8 +3,9 @@
 (prlib.paper.experiments.sec61_pi_reuse) and the past policies of Fig. 4
 (prlib.paper.experiments.sec62_prq).
 
-Expected values come from the paper's rules, computed here by hand: at step h
-of a pi-reuse episode the past policy acts with probability psi_h = psi nu**h,
+Expected values come from the paper's rules, computed here by hand: at the h-th
+step (h = 1 .. H) of a pi-reuse episode the past policy acts with probability
+psi_h = psi nu**(h-1),
 the greedy action of the new Q with (1 - psi_h)**2 and a uniform random one
 with psi_h (1 - psi_h) (epsilon = 1 - psi_h, Sec. 6.1); PRQ-Learning samples
 a policy from the softmax of Eq. 4 and keeps W_k as the running mean of the

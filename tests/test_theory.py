@@ -424,7 +424,7 @@ def test_the_reuse_gain_matrix_and_its_replicate_are_independent_estimates(offic
     q = QParams(episodes=1)
     W, se = theory.reuse_gain_matrix(opt.policy, goals, S("matrix", 9), 400, q)
     assert W.shape == se.shape == (3, 3)
-    # diagonal: a task's own optimal policy followed with psi_h = nu**h, the rest random
+    # diagonal: a task's own optimal policy followed with psi_h = nu**(h-1) at the h-th step, the rest random
     assert np.all(np.diag(W) > W[~np.eye(3, dtype=bool)].max() - 0.05)
     pick = theory.replicate_pairs(3, 3, 0)
     assert pick.tolist() == [[0, 1], [0, 2], [1, 2]]  # every pair of three
