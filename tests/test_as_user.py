@@ -1,10 +1,10 @@
 """prlib used as a new user would (issue 22): installed with ``pip install .`` (not
 editable) into a folder of its own, run from a scratch folder outside the checkout,
-with the README's "Use it" snippets, PLPR on a map of one's own and a papermill run
+with the snippets of docs/using.md, PLPR on a map of one's own and a papermill run
 of a notebook with ``-p output``.  Nothing may be written inside the checkout or the
 installed package.
 
-The snippets run as the README prints them, except that the paper's experiment of
+The snippets run as docs/using.md prints them, except that the paper's experiment of
 Sec. 6.3 (``config.load("paper")``) runs at the ``smoke`` scale, to keep this test
 at about a minute.  pip builds from a copy of the sources (an in-tree build would
 write ``build/`` into the checkout); its build backend comes from the package
@@ -43,12 +43,10 @@ def changed(before: dict, after: dict) -> list[str]:
 
 
 def use_it_snippets() -> str:
-    """Every python block of the README's "Use it" section, in order, as one program."""
-    text = (ROOT / "README.md").read_text(encoding="utf-8")
-    section = text[text.index("## Use it\n"):]
-    section = section[:re.search(r"^## (?!#)", section[3:], re.M).start() + 3]
-    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
-    assert len(blocks) >= 4, "the README's Use it section lost its snippets"
+    """Every python block of docs/using.md, in order, as one program."""
+    text = (ROOT / "docs" / "using.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) >= 4, "docs/using.md lost its snippets"
     return "\n".join(blocks)
 
 

@@ -331,7 +331,7 @@ def test_to_gain_follows_the_gain_reading():
 
 
 def test_tabular_q_learning_over_the_environment_learns_the_corridor():
-    """The README's loop on a six-cell corridor: after 300 episodes the greedy policy
+    """docs/using.md's loop on a six-cell corridor: after 300 episodes the greedy policy
     goes East in every cell, and the last 100 episodes return more than 0.8 on
     average (from 1 to 5 steps away, a return of gamma**4 = 0.81 or more is an
     episode without detours)."""
