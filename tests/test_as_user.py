@@ -1,4 +1,4 @@
-"""prlib used as a new user would (issue 22): installed with ``pip install .`` (not
+"""prlib used as a new user would: installed with ``pip install .`` (not
 editable) into a folder of its own, run from a scratch folder outside the checkout,
 with the snippets of docs/using.md, PLPR on a map of one's own and a papermill run
 of a notebook with ``-p output``.  Nothing may be written inside the checkout or the
