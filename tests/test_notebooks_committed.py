@@ -8,8 +8,9 @@ carry its outputs (no errors), have one ``parameters``-tagged cell that sets the
 settings the notebook reads at the paper's values, each with its type, as
 ``python -m prlib.paper.parameters`` generates it from the configuration (papermill
 injects other values after it),
-keep its code cells short, show no machine path in any output, have at most
-one conventions section, and be one of the notebooks ``make reproduce`` runs.
+keep its code cells short and its markdown cells' prose short, show no machine path
+in any output, have at most one conventions section, and be one of the notebooks
+``make reproduce`` runs.
 """
 import ast
 import re
@@ -30,6 +31,9 @@ NB_DIR = ROOT / "notebooks"
 PAPER_PARAMS = {**yaml.safe_load((PARAMS_DIR / "paper.yaml").read_text()), "output": ""}
 #: Longest code cell (lines) of a thin notebook, the parameters cell aside.
 MAX_CELL_LINES = 15
+#: Most characters of prose in one markdown cell (fenced code, $$ equations and table rows
+#: aside): a longer one is split, or its detail moved to a page of docs/.
+MAX_PROSE = 1000
 #: What a machine path in an output looks like.
 MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|home|root|tmp|Users|mnt|opt|var)/\S*|[A-Z]:\\\\")
 
@@ -150,6 +154,27 @@ def notebook_problems(nb, expected: dict | None = None) -> list[str]:
     return problems
 
 
+def prose(source: str) -> str:
+    """The prose of a markdown cell: its text without fenced code blocks, ``$$`` equations
+    (on one line or several) and table rows."""
+    kept, fence, equation = [], False, False
+    for line in source.splitlines():
+        s = line.strip()
+        if s.startswith(("```", "~~~")):
+            fence = not fence
+            continue
+        if fence:
+            continue
+        if s.startswith("$$") or (equation and "$$" in s):
+            if not (s.startswith("$$") and s.count("$$") >= 2):
+                equation = not equation
+            continue
+        if equation or s.startswith("|"):
+            continue
+        kept.append(line)
+    return "\n".join(kept).strip()
+
+
 # ---------------------------------------------------------------- the checker itself
 def _params_src(**changes) -> str:
     values = {**PAPER_PARAMS, **changes}
@@ -245,3 +270,20 @@ def test_every_notebook_is_run_by_make_reproduce():
     assert not missed, (f"prlib.paper.reproduce.notebooks() does not run {missed}: "
                         "name them NN_<section>.ipynb")
     assert all(p.parent == NB_DIR for p in run)
+
+
+def test_prose_leaves_out_code_equations_and_tables():
+    src = ("Some words.\n\n```python\n" + "x = 1\n" * 300 + "```\n\n$$\n" + "a + b\n" * 300
+           + "$$\n\n$$W = 1$$\n\n| a | b |\n| --- | --- |\n" + "| x | y |\n" * 300 + "\nMore words.")
+    assert prose(src).split() == ["Some", "words.", "More", "words."]
+    assert len(prose("w " * 600)) > MAX_PROSE
+
+
+@pytest.mark.parametrize("path", [pytest.param(p, id=p.name) for p in _COMMITTED]
+                         or [pytest.param(None, id="none", marks=_NO_NOTEBOOKS)])
+def test_markdown_cells_hold_at_most_1000_characters_of_prose(path):
+    nb = nbformat.read(path, as_version=4)
+    long = [f"cell {i}: {len(prose(c.source))} characters" for i, c in enumerate(nb.cells)
+            if c.cell_type == "markdown" and len(prose(c.source)) > MAX_PROSE]
+    assert not long, (f"{path.name}: markdown cells over {MAX_PROSE} characters of prose "
+                      "(split them, or move the detail to docs/):\n  " + "\n  ".join(long))

@@ -1,5 +1,6 @@
 """The repository stands alone: no tracked file names a path outside it, it
-carries a licence and a citation, and its docs cover every claim and reading."""
+carries a licence and a citation, its docs cover every claim and reading, and its
+README gives the answer on its first screen."""
 import re
 import subprocess
 from dataclasses import fields
@@ -8,7 +9,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from prlib.paper.claims import CLAIMS
+from prlib.paper.claims import CLAIMS, VERDICTS
 from prlib.paper.claims.docs import render
 from prlib.paper.config import Readings
 from prlib.paper.paths import ROOT
@@ -69,3 +70,17 @@ def test_docs_readings_md_covers_every_reading():
     text = (ROOT / "docs" / "readings.md").read_text()
     for f in fields(Readings):
         assert f"`{f.name}`" in text, f.name
+
+
+#: The README's length, and the lines in which it must give every claim's verdict.
+README_MAX_LINES, README_FIRST_SCREEN = 300, 60
+
+
+def test_readme_is_short_and_gives_every_verdict_on_its_first_screen():
+    lines = (ROOT / "README.md").read_text(encoding="utf-8").splitlines()
+    assert len(lines) <= README_MAX_LINES, f"README.md has {len(lines)} lines (at most {README_MAX_LINES})"
+    first = lines[:README_FIRST_SCREEN]
+    missing = [cid for cid in (f"C{i}" for i in range(1, 16))
+               if not any(re.search(rf"\b{cid}\b", ln) and any(v in ln for v in VERDICTS) for ln in first)]
+    assert not missing, (f"not within the README's first {README_FIRST_SCREEN} lines with a verdict: "
+                         + ", ".join(missing))
