@@ -1,4 +1,5 @@
-# A few seconds per notebook, for quick iteration: the same code paths at a tiny scale.
+# The same code paths at a tiny scale, for quick iteration (make smoke: 92 s on a fresh clone,
+# numba's compilation included; the times of each notebook go to build/smoke/timings.json).
 runs: 2
 episodes: 200
 past_episodes: 2000
