@@ -24,7 +24,7 @@ OUT = ROOT / "figures" / "readings" / "heldout.json"
 #: The reading sets compared (name, changes from the default readings).
 SETS = (("default", {}), ("wall=endpoint", {"wall": "endpoint"}),
         ("noise=along", {"noise": "along"}), ("noise=after", {"noise": "after"}))
-#: The key numbers of the readings matrix.
+#: The key numbers each section reports (its `numbers`).
 KEYS = ("fig2_end_random", "fig2_end_greedy", "fig2_end_egreedy", "fig2_end_boltzmann",
         "fig4_500_L1", "fig4_500_L2", "fig4_500_L3", "fig4_end_L1", "fig4_end_L2", "fig4_end_L3",
         "fig5_end_W5", "fig7_size_d0", "fig7_size_d025", "fig7_size_d05", "fig7_size_d075",

@@ -9,7 +9,7 @@ in any free cell, stored policies take the first tied action).
 
 Layout: the domain (map, moves), one jitted episode (every action-selection rule of the
 paper in one place), then the learners (Fig. 2's strategies, PRQ-Learning, PLPR) and
-:func:`key_numbers`, which measures the readings matrix's key numbers per run.
+:func:`key_numbers`, which measures the sections' key numbers per run.
 """
 from __future__ import annotations
 
@@ -395,7 +395,7 @@ def dkey(d: float) -> str:
 
 
 def key_numbers(wall="path", noise="xy", goals=None, runs=RUNS, seed=2718) -> dict:
-    """Every key number of the readings matrix, per run: {key: [runs values]}.
+    """Every key number of the sections, per run: {key: [runs values]}.
     ``goals``: the 50 goal cells (x, y) of Fig. 6's task distribution."""
     e = Engine(wall, noise, seed)
     out = {}

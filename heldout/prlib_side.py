@@ -3,7 +3,7 @@
 This is the only file of ``heldout/`` that imports prlib.  For a reading set it runs
 (through prlib's cache) the experiments of notebooks 01, 03 and 04 under
 ``prlib.paper.config.PAPER.with_readings(**changes)`` and returns every key number of the
-readings matrix with its per-run values, measured with the claims modules' own
+sections with its per-run values, measured with the claims modules' own
 definitions (``prlib.paper.claims.sec6``, ``sec62``, ``sec63``; their ``numbers()`` give the
 means, checked equal here).
 """

@@ -479,7 +479,7 @@ def test_bad_seeds_are_refused():
 
 @pytest.mark.parametrize("noise", ["along", "after"])
 def test_the_environment_moves_under_the_noise_reading(noise):
-    """Each step is kernels.move under the noise reading's code (and not today's ``xy``)."""
+    """Each step is kernels.move under the noise reading's code (and not always ``xy``'s)."""
     env = make(goal="omega", readings={"noise": noise}).unwrapped
     rng = np.array([envs.engine_seed(7)], np.uint64)
     env.reset(seed=7)

@@ -140,7 +140,14 @@ def test_output_rule():
 
     assert run_name(config.load(ROOT / "params" / "smoke.yaml")) == "smoke"
     assert run_name(config.PAPER.with_readings(wall="endpoint")) == "readings/wall=endpoint"
-    assert run_name(config.from_flat({"runs": 3})).startswith("custom-")
+    assert run_name(config.from_flat({"runs": 3})) == "custom/runs=3"
+    assert run_name(config.from_flat({"runs": 3, "alpha": 0.1})) == "custom/runs=3+alpha=0.1"  # in the params files' order
+    long = run_name(config.from_flat({"deltas": [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0],
+                                      "checkpoints": list(range(10, 200, 10))}))
+    key = config.from_flat({"deltas": [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0],
+                            "checkpoints": list(range(10, 200, 10))}).key
+    # 9 deltas make 40 characters, 19 checkpoints 68: only the deltas fit in 60
+    assert long == f"custom/deltas=0,0.125,0.25,0.375,0.5,0.625,0.75,0.875,1+...-{key}"
     env = os.environ.pop("PRLIB_OUTPUT", None)
     try:
         with pytest.raises(config.ConfigError, match="only the paper's configuration"):

@@ -13,7 +13,7 @@ def test_same_name_same_seeds_and_prefixes_agree():
 
 
 def test_names_and_roots_separate_streams():
-    """The old ``seed + 1`` trap: root r with name n must not meet root r + 1 with any name."""
+    """The ``seed + 1`` trap: root r with name n must not meet root r + 1 with any name."""
     base = set(streams.seeds(7, "a", 100).tolist())
     for root, name in ((7, "b"), (8, "a"), (7, "a/"), (7, "A")):
         assert not base & set(streams.seeds(root, name, 100).tolist()), (root, name)

@@ -71,7 +71,8 @@ def _say(what: str, p: Path) -> None:
 def run_name(cfg) -> str:
     """The name of a configuration's output folder under ``build/``: the name of the
     packaged params file it equals (``smoke``, ``repetitions100``), ``readings/<readings>``
-    if only its readings differ from the paper's, else ``custom-<hash>``."""
+    if only its readings differ from the paper's, else ``custom/<the keys changed>``
+    (:func:`changed`)."""
     for name in config.PARAMS:
         try:
             if load(name) == cfg:
@@ -80,7 +81,29 @@ def run_name(cfg) -> str:
             continue
     if replace(cfg, readings=config.PAPER.readings) == config.PAPER:
         return f"readings/{cfg.readings.name}"
-    return f"custom-{cfg.key}"
+    return f"custom/{changed(cfg)}"
+
+
+def changed(cfg) -> str:
+    """The flat keys where ``cfg`` differs from the paper's, as a folder name a user
+    recognises (``runs=3+episodes=200``); past 80 characters, the first keys and a hash of
+    every setting (``runs=3+episodes=200+...-<hash>``)."""
+    paper = config.PAPER.flat()
+    diff = [f"{k}={_short(v)}" for k, v in cfg.flat().items() if v != paper[k]]
+    name = "+".join(diff) or "paper"
+    if len(name) <= 80 and all(c.isalnum() or c in "=+-._,@" for c in name):
+        return name
+    head = []
+    for d in diff:
+        if all(c.isalnum() or c in "=+-._,@" for c in d) and len("+".join(head + [d])) <= 60:
+            head.append(d)
+    return f"{'+'.join(head)}+...-{cfg.key}" if head else f"settings-{cfg.key}"
+
+
+def _short(v) -> str:
+    if isinstance(v, list):
+        return ",".join(map(_short, v))
+    return f"{v:g}" if isinstance(v, float) else str(v)
 
 
 def output_for(cfg, output: str | os.PathLike = "") -> Path:
