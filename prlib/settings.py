@@ -72,12 +72,12 @@ def _f(default, kind, *rng):
     return field(default=default, metadata={"check": (kind, *rng)})
 
 
-def unknown(what: str, name, known) -> str:
-    """The one-line message for an unknown name: the known names, and "did you mean" where
-    one is close (``episode`` -> ``episodes``)."""
+def unknown(where: str, noun: str, name, known) -> str:
+    """The one-line message for an unknown ``noun`` (a key, a field): the known ones, and
+    "did you mean" where one is close (``episode`` -> ``episodes``)."""
     close = difflib.get_close_matches(str(name), list(known), n=1)
     hint = f" (did you mean {close[0]!r}?)" if close else ""
-    return f"{what}: unknown {show(name)}{hint}; known: {', '.join(known)}"
+    return f"{where}: unknown {noun} {show(name)}{hint}; known {noun}s are {', '.join(known)}"
 
 
 #: Every section class by name (filled as they are defined): what :func:`checked` converts.
@@ -92,7 +92,7 @@ class _SectionType(type):
         names = [f.name for f in fields(cls)]
         bad = [k for k in kwargs if k not in names]
         if bad:
-            raise ConfigError(unknown(cls.__name__, bad[0], names))
+            raise ConfigError(unknown(cls.__name__, "field", bad[0], names))
         return super().__call__(*args, **kwargs)
 
 
@@ -295,7 +295,7 @@ def as_section(name: str, value, cls):
     if isinstance(value, Mapping):
         bad = [k for k in value if k not in names]
         if bad:
-            raise ConfigError(unknown(f"{name} ({cls.__name__})", bad[0], names))
+            raise ConfigError(unknown(f"{name} ({cls.__name__})", "field", bad[0], names))
         return cls(**value)
     raise ConfigError(f"{name}: expected a {cls.__module__}.{cls.__name__} or a dict of its fields "
                       f"({', '.join(names)}), got {show(value)}")

@@ -1,6 +1,7 @@
 """The one configuration (prlib.paper.config): params files map onto it one to one, every
 field is documented, and bad input is refused in one line naming the key."""
 import ast
+import dataclasses
 import os
 import subprocess
 import sys
@@ -40,7 +41,7 @@ def test_the_papers_settings():
 
 def test_every_field_has_a_docstring():
     """Each field of every section carries a docstring (the string after it)."""
-    tree = ast.parse((ROOT / "prlib" / "config.py").read_text())
+    tree = ast.parse((ROOT / "prlib" / "settings.py").read_text() + (ROOT / "prlib" / "paper" / "config.py").read_text())
     missing = []
     for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
         body = cls.body
@@ -61,7 +62,7 @@ def test_flat_keys_are_unique_and_cover_every_field():
 
 
 def test_unknown_key_names_it_and_lists_the_known_keys():
-    with pytest.raises(ConfigError, match=r"unknown key 'episode'; known keys are seed, runs, .*episodes"):
+    with pytest.raises(ConfigError, match=r"unknown key 'episode' \(did you mean 'episodes'\?\); known keys are seed, runs, .*episodes"):
         from_flat({"episode": 10})
 
 
@@ -148,3 +149,40 @@ def test_a_notebook_refuses_a_parameter_that_is_no_key():
     assert config.from_namespace(ns) == PAPER
     with pytest.raises(ConfigError, match=r"notebook parameters: unknown key 'episode'"):
         config.from_namespace({**ns, "episode": 200})
+
+
+def test_a_section_refuses_an_unknown_field_in_one_line_with_did_you_mean():
+    from prlib.settings import QParams
+
+    with pytest.raises(ConfigError, match=r"^QParams: unknown field 'episode' \(did you mean 'episodes'\?\); "
+                                          r"known fields are alpha, gamma, episodes, horizon$"):
+        QParams(episode=200)
+    with pytest.raises(ConfigError, match=r"^q \(QParams\): unknown field 'episode' \(did you mean 'episodes'\?\)"):
+        Config(q={"episode": 200})
+    with pytest.raises(ConfigError, match=r"unknown field 'zzz'; known fields"):  # nothing close: no hint
+        QParams(zzz=1)
+
+
+def test_every_section_given_as_a_dict_becomes_the_section():
+    """Config(premises={}) and every other section: a dict of its fields is the typed section."""
+    for f in dataclasses.fields(Config):
+        if f.default_factory is not dataclasses.MISSING:
+            c = Config(**{f.name: {}})
+            assert type(getattr(c, f.name)) is f.default_factory, f.name
+    assert Config(premises={"premise_maps": ["fourrooms"]}).premises.premise_maps == ("fourrooms",)
+
+
+def test_a_params_file_reads_numbers_as_yaml_1_2_writes_them(tmp_path):
+    """PyYAML alone reads 1e-2 as a string (YAML 1.1 wants a dot); a user writing a number
+    means one: 1e-2 is 0.01, 5E-1 is 0.5, .5 is 0.5; an integer stays an int, a word a string."""
+    p = tmp_path / "p.yaml"
+    p.write_text("alpha: 1e-2\ngamma: 5E-1\ndtau: .5\nruns: 3\nwall: endpoint\n")
+    c = load(p)
+    assert (c.q.alpha, c.q.gamma, c.prq.dtau) == (0.01, 0.5, 0.5)
+    assert c.runs == 3 and type(c.runs) is int and c.readings.wall == "endpoint"
+
+
+def test_a_notebook_parameter_typo_says_did_you_mean():
+    ns = {**PAPER.flat(), "output": ""}
+    with pytest.raises(ConfigError, match=r"unknown key 'run' \(did you mean 'runs'\?\)"):
+        config.from_namespace({**ns, "run": 2})

@@ -29,33 +29,36 @@ def elsewhere(tmp_path, monkeypatch):
     monkeypatch.delenv("PRLIB_OUTPUT", raising=False)
     monkeypatch.delenv("PRLIB_CACHE", raising=False)
     monkeypatch.chdir(tmp_path)
-    paths._OUTPUT.clear()
     yield tmp_path
-    paths._OUTPUT.clear()
 
 
 def test_outside_the_checkout_defaults_go_under_the_working_directory(elsewhere, capsys):
     cfg = config.from_flat({"runs": 3})
     out = paths.output_for(cfg)
-    assert out == elsewhere / "build" / paths.run_name(cfg) / "figures"
-    assert paths.output_for(PAPER) == elsewhere / "build" / "paper" / "figures"  # never the checkout's
+    assert out == paths.Output(elsewhere / "build" / paths.run_name(cfg) / "figures", "std")
+    assert paths.output_for(PAPER).folder == elsewhere / "build" / "paper" / "figures"  # never the checkout's
+    assert paths.output_for(config.from_flat({"band": "ci"})).band == "ci"  # the run's bands
     assert paths.cache_dir() == elsewhere / "cache"
-    assert f"figures and claims go to: {out}" in capsys.readouterr().out  # printed when chosen
+    assert f"figures and claims go to: {out.folder}" in capsys.readouterr().out  # printed when chosen
 
 
 def test_a_relative_output_is_relative_to_the_working_directory(elsewhere):
-    assert paths.output_for(config.from_flat({"runs": 3}), "mine") == elsewhere / "mine"
+    assert paths.output_for(config.from_flat({"runs": 3}), "mine").folder == elsewhere / "mine"
     assert paths.figures_dir("other/figs") == elsewhere / "other" / "figs"
 
 
-def test_a_figure_written_before_any_output_folder_goes_where_it_says(elsewhere, capsys):
+def test_a_figure_goes_where_its_output_says(elsewhere, capsys):
     from prlib.paper import plots
 
     fig = plots.fig1_office_domain(OFFICE, [Task((18, 1), "omega")], name="f3.png", output="here")
     assert (elsewhere / "here" / "f3.png").is_file()
+    out = paths.output_for(config.from_flat({"runs": 3}), "run")  # a run's output: nothing remembered
     plots.style.save(fig, "f3b.png")
+    assert not (elsewhere / "run" / "f3b.png").exists()
     assert (elsewhere / "build" / "session" / "figures" / "f3b.png").is_file()
     assert "no output folder chosen" in capsys.readouterr().out
+    plots.style.save(fig, "f3c.png", out)
+    assert (elsewhere / "run" / "f3c.png").is_file()
 
 
 def test_nothing_is_written_inside_the_package(elsewhere):
@@ -199,7 +202,12 @@ def test_a_library_of_another_map_is_refused_in_one_line():
     lib = PolicyLibrary(load_map("fourrooms"))
     with pytest.raises(ValueError, match=r"^library: a library of the domain 'fourrooms' \(13x13\) "
                                          r"cannot be reused on the domain 'office' \(24x21\)$"):
+        reuse.prq_learning("omega", lib, runs=1, domain=OFFICE)
+    # with no domain= the library's own is the task's: the office's task name is refused there
+    with pytest.raises(ValueError, match=r"^task: 'omega' names a task of the office, goal \(18, 1\), "
+                                         r"which on the map 'fourrooms' is not a free cell"):
         reuse.prq_learning("omega", lib, runs=1)
+    assert reuse.prq_learning((1, 1), lib, runs=1, q={"episodes": 3}).extra["W_final"].shape == (1, 1)
     same_shape = Domain.from_text("c-", name="half")
     with pytest.raises(ValueError, match="a library of the domain 'two'"):
         reuse.library_policies(PolicyLibrary(TWO, [EAST], [(1, 0)]), same_shape)

@@ -250,10 +250,7 @@ def test_basis_levels_are_exactly_the_levels_of_definition_8():
 
 
 def test_records_on_other_settings_follow_their_claim_in_claims_json(tmp_path, monkeypatch):
-    monkeypatch.setenv("PRLIB_OUTPUT", str(tmp_path))
-    from prlib.paper import paths
-
-    monkeypatch.setattr(paths, "_OUTPUT", [tmp_path])
+    monkeypatch.setenv("PRLIB_OUTPUT", str(tmp_path))  # write_section's and merge's default
     rec = {"id": "x", "figure": "", "verdict": "reproduced"}
     write_section("05", [{**rec, "id": i} for i in ("C14", "C15", "C14@office-K50000",
                                                      "C14@fourrooms-K2000", "C15@fourrooms-K2000")])

@@ -152,10 +152,8 @@ def test_output_rule():
     try:
         with pytest.raises(config.ConfigError, match="only the paper's configuration"):
             output_for(config.from_flat({"runs": 3}), FIGURES)
-        assert output_for(config.PAPER) == FIGURES
-        assert output_for(config.from_flat({"runs": 3})).is_relative_to(BUILD)
+        assert output_for(config.PAPER).folder == FIGURES
+        assert output_for(config.from_flat({"runs": 3})).folder.is_relative_to(BUILD)
     finally:
         if env is not None:
             os.environ["PRLIB_OUTPUT"] = env
-        from prlib.paper import paths
-        paths._OUTPUT.clear()

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from prlib import checks, results
-from prlib.paper import claims, paths
+from prlib.paper import claims
 from prlib.results import ResultFileError
 
 
@@ -108,11 +108,10 @@ def test_claim_record_validation():
 
 
 def test_merge_orders_by_id(tmp_path, monkeypatch):
-    monkeypatch.setattr(paths, "_OUTPUT", [tmp_path])
     P = [claims.rules.exact("p", "r", True)]
-    claims.write_section("b", [claims.claim("C10", {}, "reproduced", "x", parts=P)])
-    claims.write_section("a", [claims.claim("C2", {}, "not reproduced", "y", parts=P)])
-    merged = claims.merge()
+    claims.write_section("b", [claims.claim("C10", {}, "reproduced", "x", parts=P)], output=tmp_path)
+    claims.write_section("a", [claims.claim("C2", {}, "not reproduced", "y", parts=P)], output=tmp_path)
+    merged = claims.merge(tmp_path)
     assert [r["id"] for r in merged] == ["C2", "C10"]
     assert json.loads((tmp_path / "claims.json").read_text()) == merged
 

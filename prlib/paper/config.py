@@ -260,7 +260,7 @@ def from_flat(params: dict, source: str = "params") -> Config:
         raise ConfigError(f"{source}: expected a mapping of key: value, got {type(params).__name__}")
     unknown = [k for k in params if not isinstance(k, str) or k not in KEYS]
     if unknown:
-        raise ConfigError(unknown_name(f"{source}: key", unknown[0], KEYS))
+        raise ConfigError(unknown_name(source, "key", unknown[0], KEYS))
     sections: dict = {}
     top = {}
     for k, v in params.items():
@@ -335,7 +335,7 @@ def from_namespace(ns: dict) -> Config:
                and k not in KEYS and k not in NOTEBOOK_PARAMETERS and k not in ("In", "Out")]
     if unknown:
         declared = [k for k in ns.get("__annotations__", {}) if k in KEYS] or list(KEYS)
-        raise ConfigError(unknown_name("notebook parameters: key", unknown[0], declared + ["output"]))
+        raise ConfigError(unknown_name("notebook parameters", "key", unknown[0], declared + ["output"]))
     declared = [k for k in ns.get("__annotations__", {}) if k in KEYS]
     if "__annotations__" in ns:
         other = [k for k in KEYS if k in ns and k not in declared]

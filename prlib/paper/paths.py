@@ -13,15 +13,15 @@ written:
   ``./cache`` in the working directory.  Nothing is ever written inside the
   installed package.
 
-A figure or claim written before any :func:`output_for` goes to
-``build/session/figures`` (same rule).  ``PRLIB_OUTPUT`` moves the output of
+A figure or claim written with no ``output=`` (outside a run's notebook, which passes its
+:func:`output_for`) goes to ``build/session/figures`` (same rule).  ``PRLIB_OUTPUT`` moves the output of
 every run (the tests point it at a temporary folder); ``PRLIB_CACHE`` moves
 the cache.
 """
 from __future__ import annotations
 
 import os
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from . import config
@@ -38,8 +38,23 @@ BUILD = ROOT / "build"
 #: The folder of the packaged params files, loaded by name (:func:`prlib.paper.config.load`).
 PARAMS_DIR = config.PARAMS_DIR
 
-_OUTPUT: list = []  # the folder chosen by output_for, for this process
-_SAID: set = set()  # default folders already printed
+_SAID: set = set()  # folders already printed (said once per process; nothing depends on it)
+
+
+@dataclass(frozen=True)
+class Output:
+    """Where a run's figures and claims go, and what the bands of its figures show
+    (``band``: "std" or "ci", the configuration's).  Given as ``output=`` to the plots and
+    the claims; a path wherever a folder is expected (``os.fspath``)."""
+
+    folder: Path
+    band: str = "std"
+
+    def __fspath__(self) -> str:
+        return str(self.folder)
+
+    def __truediv__(self, name) -> Path:
+        return self.folder / name
 
 
 def home() -> Path:
@@ -106,9 +121,9 @@ def _short(v) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
-def output_for(cfg, output: str | os.PathLike = "") -> Path:
-    """Choose, and remember for this process, the folder of figures and claims, and
-    print it.
+def output_for(cfg, output: str | os.PathLike = "") -> Output:
+    """The :class:`Output` of a run under ``cfg``: its folder of figures and claims
+    (printed) and ``cfg.band``.
 
     ``$PRLIB_OUTPUT`` if set (the tests' redirect); else ``output`` if given (relative
     to the working directory), refused if it is the committed ``figures/`` and ``cfg`` is
@@ -131,9 +146,8 @@ def output_for(cfg, output: str | os.PathLike = "") -> Path:
         raise ConfigError(f"{what}: {out} holds the committed figures; only the "
                           "paper's configuration (params/paper.yaml) may write there")
     out.mkdir(parents=True, exist_ok=True)
-    _OUTPUT[:] = [out]
     _say("figures and claims go to", _shown(out))
-    return out
+    return Output(out, cfg.band)
 
 
 def _shown(p: Path) -> Path:
@@ -142,14 +156,14 @@ def _shown(p: Path) -> Path:
 
 
 def figures_dir(output: str | os.PathLike | None = None) -> Path:
-    """Where a figure or claim is written: ``output`` if given (relative to the working
-    directory); else the folder chosen by :func:`output_for`; before it,
-    ``$PRLIB_OUTPUT`` or ``build/session/figures`` (under :func:`home`, never the
-    committed figures), printed when first used."""
+    """Where a figure or claim is written: ``output`` if given (an :class:`Output` or a
+    folder relative to the working directory); else ``$PRLIB_OUTPUT`` or
+    ``build/session/figures`` (under :func:`home`, never the committed figures), printed
+    when first used."""
+    if isinstance(output, Output):
+        return output.folder
     if output:
         p = resolve(output)
-    elif _OUTPUT:
-        return _OUTPUT[0]
     elif os.environ.get("PRLIB_OUTPUT"):
         p = resolve(os.environ["PRLIB_OUTPUT"])
     else:

@@ -170,13 +170,14 @@ LANES = (("01", "02", "03", "06"), ("04", "05", "07", "08"))
 OWN_TARGET = ("08",)
 
 
-def _execute(nb: Path, target: Path, params: dict, label: str) -> float:
-    """Execute one notebook into ``target`` (a temporary file, then renamed); its seconds."""
+def _execute(nb: Path, target: Path, params: dict, label: str, figs) -> float:
+    """Execute one notebook into ``target`` (a temporary file, then renamed), its figures and
+    claims going to ``figs``; its seconds."""
     import papermill as pm
 
     # A section (and its numbers) left by an earlier run must not outlive a failure of this one.
     for f in (f"{nb.name[:2]}.json", f"{nb.name[:2]}.numbers.json"):
-        (sections_dir() / f).unlink(missing_ok=True)
+        (sections_dir(figs) / f).unlink(missing_ok=True)
     print(f"[reproduce{label}] {nb.name} ...", flush=True)
     params = {k: v for k, v in params.items() if k in parameters.declared(nb)}  # what it reads
     t0 = time.perf_counter()
@@ -193,8 +194,8 @@ def _execute(nb: Path, target: Path, params: dict, label: str) -> float:
     return dt
 
 
-def _lane(nbs: list, nb_out: Path, params: dict, label: str) -> dict:
-    return {nb.stem: round(_execute(nb, nb_out / nb.name, params, label), 2) for nb in nbs}
+def _lane(nbs: list, nb_out: Path, params: dict, label: str, figs) -> dict:
+    return {nb.stem: round(_execute(nb, nb_out / nb.name, params, label, figs), 2) for nb in nbs}
 
 
 def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
@@ -210,7 +211,7 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     # The paper's run injects nothing: its notebooks choose figures/ themselves, and the
     # committed notebooks keep no injected cell that would point nbval's reruns there.
     params = {} if base is None else {
-        **overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.is_relative_to(ROOT) else str(figs)}
+        **overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.folder.is_relative_to(ROOT) else str(figs)}
     chosen = [nb for nb in notebooks() if any(nb.name.startswith(o) for o in only)] if only else \
         [nb for nb in notebooks() if nb.name[:2] not in OWN_TARGET]
     if not chosen:
@@ -221,11 +222,11 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     lanes = [lane for lane in lanes if lane]
     t_all = time.perf_counter()
     with ThreadPoolExecutor(max_workers=len(lanes)) as pool:  # each notebook is its own kernel process
-        done = [pool.submit(_lane, lane, nb_out, params, label) for lane in lanes]
+        done = [pool.submit(_lane, lane, nb_out, params, label, figs) for lane in lanes]
         timings = {k: v for f in done for k, v in f.result().items()}
     timings = {nb.stem: timings[nb.stem] for nb in chosen}
     timings["total"] = round(time.perf_counter() - t_all, 2)
-    records = merge()
+    records = merge(figs)
     if not only:  # the machine's, not the reproduction's: never in the committed figures/
         save_json((base or BUILD) / "timings.json", {"run": "paper" if paper else run_name(cfg),
                                                      "seconds": timings})

@@ -157,16 +157,18 @@ def sections_dir(output=None) -> Path:
     return p
 
 
-def write_section(section: str, records: list[dict], numbers: dict | None = None) -> Path:
+def write_section(section: str, records: list[dict], numbers: dict | None = None, output=None) -> Path:
     """Write one notebook's claims to ``<figures>/claims/<section>.json``, its key numbers
     (name -> {mean, se, n}) to ``<section>.numbers.json`` and the per-run values its rules
-    read to ``<section>.runs.npz`` (``<claim id>/<name>`` -> array; no pickle)."""
+    read to ``<section>.runs.npz`` (``<claim id>/<name>`` -> array; no pickle); ``<figures>``
+    is :func:`prlib.paper.paths.figures_dir` of ``output``."""
+    where = sections_dir(output)
     if numbers is not None:
-        save_json(sections_dir() / f"{section}.numbers.json", _plain(numbers))
+        save_json(where / f"{section}.numbers.json", _plain(numbers))
     data = {f"{r['id']}/{k}": v for r in records for k, v in r.get("_data", {}).items()}
     if data:
-        save_npz(sections_dir() / f"{section}.runs.npz", data)
-    return save_json(sections_dir() / f"{section}.json",
+        save_npz(where / f"{section}.runs.npz", data)
+    return save_json(where / f"{section}.json",
                      [{k: v for k, v in r.items() if k != "_data"} for r in records])
 
 
@@ -189,25 +191,26 @@ def save_npz(path: Path, arrays: dict) -> Path:
     return path
 
 
-def merge() -> list[dict]:
+def merge(output=None) -> list[dict]:
     """Merge every section into ``<figures>/claims.json`` (in :func:`order_key`'s order),
     their key numbers into ``<figures>/numbers.json`` and their per-run values into
-    ``<figures>/runs.npz``."""
+    ``<figures>/runs.npz`` (``<figures>``: :func:`prlib.paper.paths.figures_dir` of ``output``)."""
     records, numbers, runs = {}, {}, {}
-    for f in sorted(sections_dir().glob("*.json")):
+    figures = figures_dir(output)
+    for f in sorted(sections_dir(output).glob("*.json")):
         if f.name.endswith(".numbers.json"):
             numbers.update(json.loads(f.read_text()))
             continue
         for r in json.loads(f.read_text()):
             records[r["id"]] = r
-    for f in sorted(sections_dir().glob("*.runs.npz")):
+    for f in sorted(sections_dir(output).glob("*.runs.npz")):
         with np.load(f, allow_pickle=False) as z:
             runs.update({k: z[k] for k in z.files})
     merged = [records[k] for k in sorted(records, key=order_key)]
-    save_json(figures_dir() / "claims.json", merged)
-    save_json(figures_dir() / "numbers.json", numbers)
+    save_json(figures / "claims.json", merged)
+    save_json(figures / "numbers.json", numbers)
     if runs:
-        save_npz(figures_dir() / "runs.npz", runs)
+        save_npz(figures / "runs.npz", runs)
     return merged
 
 

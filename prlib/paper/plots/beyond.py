@@ -9,7 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ...results import smooth
-from .style import BAND, STRATEGY_COLORS, band, save
+from .style import STRATEGY_COLORS, band, band_kind, save
 
 #: One colour per method (Okabe-Ito), the same in both figures.
 METHOD_COLORS = {"gpi-q0": "#D55E00", "gpi-reuse": "#E69F00", "prq": "#0072B2",
@@ -95,7 +95,7 @@ def figB2_gpi_learning(res, window: int, early: int, name: str | None = None, ou
             ax = axes[row, i]
             x = np.arange(1, n + 1)
             for m in ("gpi-q0", "gpi-reuse", "prq", "egreedy"):
-                band(ax, x, smooth(curves[m], w)[:, :n], METHOD_LABELS[m], METHOD_COLORS[m])
+                band(ax, x, smooth(curves[m], w)[:, :n], METHOD_LABELS[m], METHOD_COLORS[m], kind=band_kind(output))
             ax.axhline(float(np.mean(res.gpi_gain[i])), color=METHOD_COLORS["gpi-q0"], ls=":", lw=1.2,
                        label="GPI's policy, no learning")
             ax.axhline(opt, color=METHOD_COLORS["optimal"], ls="--", lw=0.9, label="the model's optimal policy")
@@ -108,7 +108,7 @@ def figB2_gpi_learning(res, window: int, early: int, name: str | None = None, ou
                         bbox=dict(facecolor="white", edgecolor="none", alpha=0.85, pad=1.0))
             ax.set_xlim(1, n)
             ax.set_xlabel("episode")
-            spread = "± 1 std" if BAND["kind"] == "std" else "with 95 % CI"
+            spread = "± 1 std" if band_kind(output) == "std" else "with 95 % CI"
             what = f"{w}-episode mean" if w > 1 else "per episode"
             ax.set_title(f"δ = {delta:g} ({np.mean(res.sizes[i]):.1f} policies): {what}, mean {spread} "
                          f"over {res.curve.shape[2]} libraries", fontsize=10)

@@ -15,7 +15,7 @@ RULE_COLORS = {"eq4-sample": "#0072B2", "eq4-argmax": "#56B4E9", "ucb1": "#D55E0
                "thompson": "#009E73", "eps-decay": "#CC79A7"}
 
 
-def figB3_structure(structures: dict, name: str | None = None):
+def figB3_structure(structures: dict, name: str | None = None, output=None):
     """Fig. B3: (a) library size per room against delta; (b) the adjusted Rand index of the
     best-serving assignment against the rooms (mean ± 1 SE over executions) and the chance
     baseline (dotted, its 97.5 % quantile shaded); one colour per map."""
@@ -43,11 +43,11 @@ def figB3_structure(structures: dict, name: str | None = None):
     b.set_title("(b) structure score; dotted: chance, shaded to its 97.5 %", fontsize=10)
     b.legend(fontsize=8, frameon=False)
     fig.tight_layout()
-    save(fig, name)
+    save(fig, name, output)
     return fig
 
 
-def figB3b_core_policies(runs: dict, delta: float, execution: int = 0, name: str | None = None):
+def figB3b_core_policies(runs: dict, delta: float, execution: int = 0, name: str | None = None, output=None):
     """Fig. B3b: Fig. 8 on every map (``runs``: map -> PLPRRun): the tasks' goals (outlined)
     and the goals of one execution's core-policies at ``delta`` (filled), rooms coloured."""
     from matplotlib.patches import Rectangle
@@ -66,11 +66,11 @@ def figB3b_core_policies(runs: dict, delta: float, execution: int = 0, name: str
         ax.set_title(f"{MAP_LABELS.get(m, m)}: {len(lib)} core-policies,\n"
                      f"{int((counts == 1).sum())} of {len(counts)} rooms with exactly one", fontsize=9)
     fig.tight_layout()
-    save(fig, name)
+    save(fig, name, output)
     return fig
 
 
-def figB4_bandits(fig4, seq, window: int, name: str | None = None):
+def figB4_bandits(fig4, seq, window: int, name: str | None = None, output=None):
     """Fig. B4: (a-c) the gain per episode on Fig. 4's libraries (mean over 100 runs,
     trailing mean of ``window`` episodes) per rule, the best fixed library policy dashed;
     (d) lock-outs of the new policy (out of the runs) per rule and library."""
@@ -99,11 +99,11 @@ def figB4_bandits(fig4, seq, window: int, name: str | None = None):
     ax.set_ylabel(f"runs locked out (of {fig4.omega_end.shape[-1]})")
     ax.set_title("(d) Π_Ω chosen in < 1/2 of the last K/10", fontsize=10)
     fig.tight_layout()
-    save(fig, name)
+    save(fig, name, output)
     return fig
 
 
-def figB5_cost(co, name: str | None = None):
+def figB5_cost(co, name: str | None = None, output=None):
     """Fig. B5: wall and CPU time against map cells (log-log, power-law fits), against tasks
     (line fits), and peak memory against cells."""
     fig, (a, b, c) = plt.subplots(1, 3, figsize=(13, 4))
@@ -127,5 +127,5 @@ def figB5_cost(co, name: str | None = None):
         ax.legend(fontsize=8, frameon=False)
         ax.title.set_fontsize(10)
     fig.tight_layout()
-    save(fig, name)
+    save(fig, name, output)
     return fig

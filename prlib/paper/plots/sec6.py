@@ -5,7 +5,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ...results import smooth
-from .style import BAND, PAPER_STYLE, STRATEGY_COLORS, band, draw_map, save
+from .style import PAPER_STYLE, STRATEGY_COLORS, band, band_kind, draw_map, save
 
 #: Display names of the strategies of Fig. 2, in the paper's words.
 FIG2_LABELS = {"random": "random", "1-greedy": "1-greedy (fully greedy)",
@@ -62,14 +62,14 @@ def fig2_exploration_baselines(res, window: int = 20, name: str | None = None, o
 
     Each run's per-episode gain is smoothed by a trailing mean of ``window``
     episodes; the line is the mean over runs and the band ±1 std over runs (or
-    the 95 % CI, :func:`set_band`).  The dashed line is the paper's "almost 0.1"
+    the 95 % CI when the output's band is "ci", :func:`~prlib.paper.plots.band_kind`).  The dashed line is the paper's "almost 0.1"
     of 1-greedy (claim C2).
     """
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for key in res.strategies:
         gains = res.of(key)
         x = np.arange(1, gains.shape[1] + 1)
-        band(ax, x, smooth(gains, window), label=FIG2_LABELS.get(key, key),
+        band(ax, x, smooth(gains, window), label=FIG2_LABELS.get(key, key), kind=band_kind(output),
              color=STRATEGY_COLORS.get(key))
     ax.axhline(0.1, **PAPER_STYLE)  # labelled outside the axes, off the curves
     ax.text(1.01, 0.1, "paper:\n1-greedy\n≈ 0.1", transform=ax.get_yaxis_transform(), ha="left",
@@ -78,7 +78,7 @@ def fig2_exploration_baselines(res, window: int = 20, name: str | None = None, o
     ax.set_ylabel("gain per episode")
     ax.set_xlim(0, x[-1])
     ax.set_ylim(bottom=0)
-    spread = "± 1 std" if BAND["kind"] == "std" else "with 95% CI"
+    spread = "± 1 std" if band_kind(output) == "std" else "with 95% CI"
     ax.set_title(f"Learning from scratch on Ω: mean {spread} over {gains.shape[0]} runs "
                  f"(moving average of {window} episodes)", fontsize=10)
     ax.legend(loc="upper left", fontsize=8, framealpha=0.9)

@@ -5,7 +5,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ...results import smooth
-from .style import BAND, PAPER_STYLE, STRATEGY_COLORS, band, save
+from .style import PAPER_STYLE, STRATEGY_COLORS, band, band_kind, save
 
 #: One clearly distinct colour per library (1-greedy keeps Fig. 2's).
 LIBRARY_COLORS = {"L1": "#E69F00", "L2": "#009E73", "L3": "#D55E00",
@@ -16,8 +16,8 @@ LIBRARY_LABELS = {"L1": "L1 = {Π₂, Π₃, Π₄}", "L2": "L2 = {Π₁, Π₂,
 POLICY_COLORS = ("#222222", "#0072B2", "#009E73", "#CC79A7", "#E69F00")
 
 
-def _spread() -> str:
-    return "± 1 std" if BAND["kind"] == "std" else "with 95% CI"
+def _spread(output) -> str:
+    return "± 1 std" if band_kind(output) == "std" else "with 95% CI"
 
 
 def _paper_mark(ax, y, text):
@@ -36,13 +36,13 @@ def fig4_prq_libraries(curves: dict, window: int = 50, title: str | None = None,
     (gains runs x K, label, colour, line style) (:func:`library_curves`); ``title`` heads the
     title's statistics.  Each run's gains are smoothed by a trailing
     mean of ``window`` episodes, the line is the mean over runs, the band ±1 std (or the
-    95 % CI, :func:`prlib.paper.plots.set_band`).  Dashed: the paper's 0.1 and 0.25 (claim C6);
+    95 % CI when the output's band is "ci", :func:`prlib.paper.plots.band_kind`).  Dashed: the paper's 0.1 and 0.25 (claim C6);
     with ``windows``, the episodes C6 reads are shaded."""
     fig, ax = plt.subplots(figsize=(7.5, 4.8))
     for g, label, color, ls in curves.values():
         g = np.asarray(g, dtype=float)
         x = np.arange(1, g.shape[1] + 1)
-        line = band(ax, x, smooth(g, window), label=label, color=color)
+        line = band(ax, x, smooth(g, window), label=label, color=color, kind=band_kind(output))
         line.set_linestyle(ls)
     K = x[-1]
     if windows:
@@ -55,7 +55,7 @@ def fig4_prq_libraries(curves: dict, window: int = 50, title: str | None = None,
     ax.set_xlim(0, K)
     ax.set_ylim(bottom=0)
     runs = g.shape[0]
-    ax.set_title(f"{title or 'PRQ-Learning on Ω'}: mean {_spread()} over {runs} runs "
+    ax.set_title(f"{title or 'PRQ-Learning on Ω'}: mean {_spread(output)} over {runs} runs "
                  f"(moving average of {window} episodes)", fontsize=10)
     _legend_below(fig, ax)
     fig.tight_layout()

@@ -4,7 +4,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .style import BAND, STRATEGY_COLORS, band, draw_map, paper_line, save
+from .style import STRATEGY_COLORS, band, band_kind, draw_map, paper_line, save
 
 #: One clearly distinct colour per delta (none of them a colour of STRATEGY_COLORS).
 DELTA_COLORS = {0.0: "#D55E00", 0.25: "#332288", 0.5: "#44AA99", 0.75: "#DDAA33", 1.0: "#AA4499"}
@@ -35,7 +35,7 @@ def _room_ids(ax, domain, avoid=()):
                 color="0.35")
 
 
-def fig6_task_distribution(domain, tasks, name: str | None = None):
+def fig6_task_distribution(domain, tasks, name: str | None = None, output=None):
     """Fig. 6: the goal areas of the task distribution (one task per goal cell).
 
     Rooms are coloured and numbered; each goal cell is filled.
@@ -54,12 +54,12 @@ def fig6_task_distribution(domain, tasks, name: str | None = None):
     ax.set_xlabel("x (column)")
     ax.set_ylabel("y (row)")
     fig.tight_layout()
-    return save(fig, name)
+    return save(fig, name, output)
 
 
-def fig7_library_size(runs, n_rooms: int | None = None, name: str | None = None):
+def fig7_library_size(runs, n_rooms: int | None = None, name: str | None = None, output=None):
     """Fig. 7: library size against the number of tasks performed, one curve per delta,
-    mean ± 1 std over the executions (or the 95 % CI, :func:`set_band`).
+    mean ± 1 std over the executions (or the 95 % CI when the output's band is "ci", :func:`~prlib.paper.plots.band_kind`).
 
     ``runs`` is one :class:`~prlib.paper.experiments.sec63_plpr.PLPRRun` or a dict readings
     label -> PLPRRun (one panel each, the run's own readings first).  Dashed: the
@@ -73,7 +73,8 @@ def fig7_library_size(runs, n_rooms: int | None = None, name: str | None = None)
         nd, ne, nt = r.lib_size.shape
         x = np.arange(1, nt + 1)
         for d, delta in enumerate(r.deltas):
-            band(ax, x, r.lib_size[d], label=f"δ = {delta:g}", color=_delta_color(delta, d))
+            band(ax, x, r.lib_size[d], label=f"δ = {delta:g}", color=_delta_color(delta, d),
+                 kind=band_kind(output))
         ax.plot(x, x, **_DOMAIN_STYLE, label="every policy stored")
         # the two labels share one line above both, where no curve runs
         paper_line(ax, 14, "")
@@ -88,17 +89,18 @@ def fig7_library_size(runs, n_rooms: int | None = None, name: str | None = None)
         ax.set_xlim(1, nt)
         ax.set_ylim(0, nt * 1.08)
         ax.set_xlabel("tasks performed")
-        spread = "± 1 std" if BAND["kind"] == "std" else "with 95 % CI"
+        spread = "± 1 std" if band_kind(output) == "std" else "with 95 % CI"
         ax.set_title(f"{label + ': ' if label else ''}mean {spread}, {ne} executions", fontsize=10)
     axes[0, 0].set_ylabel("policies in the library")
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False,
                bbox_to_anchor=(0.5, -0.02))
     fig.tight_layout(rect=(0, 0.05, 1, 1))
-    return save(fig, name)
+    return save(fig, name, output)
 
 
-def fig8_core_policies(run, delta: float = 0.25, execution: int = 0, name: str | None = None):
+def fig8_core_policies(run, delta: float = 0.25, execution: int = 0, name: str | None = None,
+                       output=None):
     """Fig. 8: the final library of one execution at ``delta``
     (:class:`~prlib.paper.experiments.sec63_plpr.PLPRRun`).
 
@@ -144,7 +146,7 @@ def fig8_core_policies(run, delta: float = 0.25, execution: int = 0, name: str |
     bx.set_ylabel(f"rooms (of {domain.n_rooms})")
     bx.set_ylim(0, domain.n_rooms)
     bx.legend(loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8, frameon=False)
-    return save(fig, name)
+    return save(fig, name, output)
 
 
 def by_task(scratch, name: str) -> np.ndarray:
@@ -155,13 +157,13 @@ def by_task(scratch, name: str) -> np.ndarray:
     return np.stack([g[e, np.argsort(order[e])] for e in range(g.shape[0])])
 
 
-def fig9_plpr_gain(run, scratch, name: str | None = None):
+def fig9_plpr_gain(run, scratch, name: str | None = None, output=None):
     """Fig. 9: (a) the average gain of each task in performance order with PLPR, one
     curve per delta; (b) the 50 tasks learned from scratch, one curve per strategy
     (:class:`~prlib.paper.experiments.sec63_plpr.Scratch`), the tasks sorted by ε-greedy's mean
     gain on them (from scratch the performance order means nothing: each task is learned
     alone; sorted, the curves show how the tasks' difficulty spreads).  Mean over the
-    executions with the 95 % confidence band of the mean whatever :func:`set_band` says,
+    executions with the 95 % confidence band of the mean whatever the output's band says,
     and the figure says why (+-1 std bands would hide five overlapping curves).  Dashed:
     the paper's values (0.2 and 0.16 in (a), 0.12 in (b))."""
     nd, ne, nt = run.gain.shape
@@ -187,7 +189,7 @@ def fig9_plpr_gain(run, scratch, name: str | None = None):
         ax.set_xlim(1, nt)
         ax.set_title(f"{t}: mean over {ne} executions, 95 % CI band", fontsize=10)
         _legend_below(ax, ncol=n)
-    if BAND["kind"] != "ci":  # the other figures show ± 1 std: say why this one does not
+    if band_kind(output) != "ci":  # the other figures show ± 1 std: say why this one does not
         fig.suptitle("Bands: the 95 % CI of the mean, not ± 1 std as in the other figures "
                      "(five ± 1 std bands would hide each other)", fontsize=9, y=0.995)
     a.set_xlabel("task (in performance order)")
@@ -195,4 +197,4 @@ def fig9_plpr_gain(run, scratch, name: str | None = None):
     a.set_ylim(0, max(0.35, float(np.nanmax(run.gain.mean(axis=1))) * 1.1))
     a.set_ylabel("average gain of the task (K episodes)")
     fig.tight_layout()
-    return save(fig, name)
+    return save(fig, name, output)

@@ -35,23 +35,18 @@ def save(fig, name: str | None, output=None):
     return fig
 
 
-#: What the shaded band around a mean shows: "std" (+-1 std over runs, as the
-#: paper) or "ci" (95% confidence interval of the mean, for many repetitions).
-BAND = {"kind": "std"}
+def band_kind(output) -> str:
+    """What the shaded band around a mean shows in a run's figures: the ``band`` of its
+    output (:class:`prlib.paper.paths.Output`), "std" (+-1 std over runs, as the paper) or "ci"
+    (95% confidence interval of the mean, for many repetitions); "std" for a plain folder."""
+    return getattr(output, "band", "std")
 
 
-def set_band(kind: str) -> None:
-    """Choose what every figure's band shows: ``"std"`` or ``"ci"``."""
-    if kind not in ("std", "ci"):
-        raise ValueError(f"band: must be 'std' or 'ci', got {kind!r}")
-    BAND["kind"] = kind
-
-
-def band(ax, x, runs_by_x, label=None, color=None, std=True, kind: str | None = None):
+def band(ax, x, runs_by_x, label=None, color=None, std=True, kind: str = "std"):
     """Mean over runs (axis 0) with a band of +-1 std or a 95% CI: ``kind``
-    "std" or "ci", by default the one chosen with :func:`set_band`."""
+    "std" or "ci" (:func:`band_kind`)."""
     runs_by_x = np.asarray(runs_by_x, dtype=float)
-    if (kind or BAND["kind"]) == "ci" and runs_by_x.shape[0] > 1:
+    if kind == "ci" and runs_by_x.shape[0] > 1:
         m, s = mean_ci(runs_by_x)
     else:
         m, s = mean_std(runs_by_x)
