@@ -16,7 +16,7 @@ tau_step: 5.0            # Boltzmann tau from 0, + this per episode
 # -- pi-reuse (Table 1, Sec. 6.1) and PRQ-Learning (Table 2, Sec. 6.1)
 psi: 1.0                 # psi: the past policy's probability at the first step (h = 1)
 nu: 0.95                 # upsilon: psi_h = psi * nu**(h-1) at the h-th step, h = 1..H
-tau0: 0.0                # softmax temperature of Eq. 4 at the start
+tau0: 0.0                # tau of Eq. 4 at the start (P ∝ exp(tau W): larger is greedier)
 dtau: 0.05               # ... and its increment per episode
 # -- readings of the choices the paper leaves open (docs/readings.md)
 wall: path               # a wall blocks a move whose path crosses it ("endpoint": only its end cell)

@@ -128,7 +128,8 @@ class ExplorationParams(_Section):
     """epsilon-greedy: epsilon (the probability of the *greedy* action) starts at 0 and
     grows by this much per episode (Sec. 6: 0.0005)."""
     tau_step: float = _f(5.0, "float", 0.0)
-    """Boltzmann: tau starts at 0 and grows by this much per episode (Sec. 6: 5)."""
+    """Boltzmann: tau starts at 0 and grows by this much per episode (Sec. 6: 5); the action's
+    probability is proportional to exp(tau Q), so it grows greedier."""
 
 
 @dataclass(frozen=True)
@@ -143,12 +144,14 @@ class ReuseParams(_Section):
 
 @dataclass(frozen=True)
 class PRQParams(_Section):
-    """PRQ-Learning (Table 2, Sec. 6.1)."""
+    """PRQ-Learning (Table 2, Sec. 6.1).  Eq. 4 chooses policy j with probability
+    P_j = exp(tau W_j) / sum_p exp(tau W_p): tau multiplies the gains, so a larger tau is
+    greedier (tau = 0 chooses uniformly); it is no temperature, which would divide them."""
 
     tau0: float = _f(0.0, "float", 0.0)
-    """Initial temperature of the softmax of Eq. 4 (Sec. 6.1: 0)."""
+    """tau of Eq. 4 at the first episode (Sec. 6.1: 0, a uniform choice)."""
     dtau: float = _f(0.05, "float", 0.0)
-    """Its increment per episode (Sec. 6.1: 0.05)."""
+    """Its increment per episode, so the choice grows greedier (Sec. 6.1: 0.05)."""
 
 
 #: The roles of a reading: it changes the dynamics (every run), one algorithm's model, or
@@ -166,13 +169,19 @@ def _r(default, role: str, alternatives: tuple, check: tuple = ()):
 
 @dataclass(frozen=True)
 class Dynamics:
-    """The readings of the dynamics as one value (:data:`DYNAMICS_READINGS`)."""
+    """The readings of the dynamics as one value (:data:`DYNAMICS_READINGS`); each field
+    means what the :class:`Readings` field of its name says."""
 
     wall: str
+    """How a wall blocks a move."""
     gain: str
+    """The gain of a goal reached on the h-th action."""
     noise: str
+    """Where Sec. 6's noise goes."""
     starts: str
+    """Where an episode starts."""
     policy_ties: str
+    """The stored greedy policy where actions tie."""
 
 
 @dataclass(frozen=True)

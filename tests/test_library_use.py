@@ -37,7 +37,7 @@ def test_outside_the_checkout_defaults_go_under_the_working_directory(elsewhere,
     out = paths.output_for(cfg)
     assert out == paths.Output(elsewhere / "build" / paths.run_name(cfg) / "figures", "std")
     assert paths.output_for(PAPER).folder == elsewhere / "build" / "paper" / "figures"  # never the checkout's
-    assert paths.output_for(config.from_flat({"band": "ci"})).band == "ci"  # the run's bands
+    assert paths.output_for(cfg, band="ci").band == "ci" and out.band == "std"  # what its bands show
     assert paths.cache_dir() == elsewhere / "cache"
     assert f"figures and claims go to: {out.folder}" in capsys.readouterr().out  # printed when chosen
 

@@ -25,6 +25,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from . import config
+from ..checks import check_choice
 from .config import ConfigError, load
 
 #: The folder holding the package: the repository with an editable install
@@ -52,6 +53,8 @@ class Output:
 
     def __fspath__(self) -> str:
         return str(self.folder)
+
+    __str__ = __fspath__
 
     def __truediv__(self, name) -> Path:
         return self.folder / name
@@ -121,9 +124,9 @@ def _short(v) -> str:
     return f"{v:g}" if isinstance(v, float) else str(v)
 
 
-def output_for(cfg, output: str | os.PathLike = "") -> Output:
+def output_for(cfg, output: str | os.PathLike = "", band: str = "std") -> Output:
     """The :class:`Output` of a run under ``cfg``: its folder of figures and claims
-    (printed) and ``cfg.band``.
+    (printed) and what the bands of its figures show (``band``, a notebook's ``cfg.band``).
 
     ``$PRLIB_OUTPUT`` if set (the tests' redirect); else ``output`` if given (relative
     to the working directory), refused if it is the committed ``figures/`` and ``cfg`` is
@@ -147,7 +150,7 @@ def output_for(cfg, output: str | os.PathLike = "") -> Output:
                           "paper's configuration (params/paper.yaml) may write there")
     out.mkdir(parents=True, exist_ok=True)
     _say("figures and claims go to", _shown(out))
-    return Output(out, cfg.band)
+    return Output(out, check_choice("band", band, ("std", "ci")))
 
 
 def _shown(p: Path) -> Path:

@@ -211,7 +211,7 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     # The paper's run injects nothing: its notebooks choose figures/ themselves, and the
     # committed notebooks keep no injected cell that would point nbval's reruns there.
     params = {} if base is None else {
-        **overrides(cfg), "output": os.path.relpath(figs, ROOT) if figs.folder.is_relative_to(ROOT) else str(figs)}
+        **overrides(cfg), "output": os.path.relpath(figs.folder, ROOT) if figs.folder.is_relative_to(ROOT) else str(figs.folder)}
     chosen = [nb for nb in notebooks() if any(nb.name.startswith(o) for o in only)] if only else \
         [nb for nb in notebooks() if nb.name[:2] not in OWN_TARGET]
     if not chosen:
