@@ -181,11 +181,19 @@ def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, q: QParams =
         raise PrlibError(f"deltas: expected one delta per library ({n}), got {show(deltas)}")
     deltas = np.array([check_delta(d, f"deltas[{i}]") for i, d in enumerate(deltas)])
     seeds = check_seeds("seeds", seeds, n)
-    greedy = readings.w_omega == "greedy"
-    if greedy:
+    if readings.w_omega == "greedy":
         if eval_seeds is None:
             raise PrlibError("eval_seeds: the greedy reading of W_Omega needs one evaluation seed per sequence")
         eval_seeds = check_seeds("eval_seeds", eval_seeds, n)
+    return _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, exploration, eval_seeds,
+                 domain, n_threads, rule, rule_c)
+
+
+def _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, exploration, eval_seeds,
+          domain, n_threads, rule, rule_c) -> dict:
+    """:func:`plpr_step` on arguments already checked (goals n x 2, deltas and seeds arrays)."""
+    n = len(libraries)
+    greedy = readings.w_omega == "greedy"
     states = goals[:, 1] * domain.width + goals[:, 0]
     sizes = np.array([len(lib) for lib in libraries])
     S = domain.n_states
@@ -375,18 +383,22 @@ def plpr_sequence(goals, deltas, runs, seed: int = 0, domain: Domain = OFFICE, q
     # contiguous block per thread, and a block holding all the large (delta = 1)
     # libraries would leave the other core idle.  (A run's order in a call changes nothing.)
     seq = [(d, e) for e in range(ne) for d in range(nd)]
-    learn_seeds = {(d, e): seeds(f"delta-{deltas[d]:g}/execution-{e}", nt) for d, e in seq}
-    eval_seeds = {(d, e): seeds(f"delta-{deltas[d]:g}/execution-{e}/evaluation", nt) for d, e in seq}
+    def stream(name: str) -> np.ndarray:
+        return check_seeds(f"seeds({name!r})", seeds(name, nt), nt)
+
+    learn_seeds = {(d, e): stream(f"delta-{deltas[d]:g}/execution-{e}") for d, e in seq}
+    eval_seeds = {(d, e): stream(f"delta-{deltas[d]:g}/execution-{e}/evaluation") for d, e in seq}
     libraries = [PolicyLibrary(domain) for _ in seq]
     out = {k: np.zeros((nd, ne, nt), dt) for k, dt in
            (("gain", float), ("W_max", float), ("W_omega", float), ("W_running", float),
             ("W_greedy", float), ("added", bool), ("lib_size", np.int64), ("omega_end", float))}
     out["policy"] = np.zeros((nd, ne, nt, domain.n_states), np.int8)
+    delta_of = np.array([deltas[d] for d, _ in seq])
     for t in progress(range(nt), desc="PLPR tasks"):
-        res = plpr_step(libraries, [goals[order[e, t]] for d, e in seq], [deltas[d] for d, _ in seq],
-                        [learn_seeds[s][t] for s in seq], q, reuse, prq_params, readings, exploration,
-                        eval_seeds=[eval_seeds[s][t] for s in seq], domain=domain,
-                        n_threads=n_threads, rule=rule, rule_c=rule_c)
+        # checked once above: the goals, deltas and seeds of every step are the sequence's own
+        res = _step(libraries, goals[[order[e, t] for _, e in seq]], delta_of,
+                    np.array([learn_seeds[s][t] for s in seq]), q, reuse, prq_params, readings,
+                    exploration, np.array([eval_seeds[s][t] for s in seq]), domain, n_threads, rule, rule_c)
         for i, (d, e) in enumerate(seq):
             for k in ("gain", "W_max", "W_omega", "W_running", "W_greedy", "added", "policy", "omega_end"):
                 out[k][d, e, t] = res[k][i]
