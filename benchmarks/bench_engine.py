@@ -61,19 +61,20 @@ def engine(n_threads: int, runs: int = RUNS, episodes: int = EPISODES,
     """``kernels.learn_runs`` on the epsilon-greedy workload, on ``n_threads`` threads,
     under the ``wall_rule`` reading (the default dynamics: PATH)."""
     goal = task("omega").state
-    seeds = run_seeds(SEED, runs)
-    goals = np.full(runs, goal, dtype=np.int64)
-    library = np.zeros((1, OFFICE.n_states), dtype=np.int8)
-    past_index = np.full(runs, -1, dtype=np.int64)
-    Q = np.zeros((runs, OFFICE.n_states, OFFICE.n_actions))
-    gains = np.zeros((runs, episodes))
-    steps = np.zeros((runs, episodes), dtype=np.int32)
+    runs_ = kernels.LearnRuns(run_seeds(SEED, runs), np.full(runs, goal, dtype=np.int64),
+                              np.full(runs, -1, dtype=np.int64),
+                              np.zeros((runs, OFFICE.n_states, OFFICE.n_actions)),
+                              np.zeros((runs, episodes)), np.zeros((runs, episodes), dtype=np.int32))
+    world = kernels.World(OFFICE.wall, OFFICE.free_states, wall_rule)
+    learning = kernels.Learning(HORIZON, ALPHA, GAMMA, 0)
+    act = exploration.acting(kernels.EGREEDY, EPS0)
+    library = np.zeros((0, OFFICE.n_states), dtype=np.int8)
     with exploration.threads(n_threads):
         t0 = time.perf_counter()
-        kernels.learn_runs(seeds, goals, OFFICE.wall, OFFICE.free_states, kernels.EGREEDY,
-                           EPS0, DEPS, 0.0, 0.0, episodes, HORIZON, ALPHA, GAMMA, 0, wall_rule,
-                           library, past_index, 0.0, 1.0, False, Q, gains, steps)
+        exploration.in_parallel(kernels.learn_runs, runs_, world, learning, act,
+                                kernels.Schedule(DEPS, 0.0), library)
         dt = time.perf_counter() - t0
+    gains, steps = runs_.gains, runs_.steps
     engine.last_gain = float(gains.mean())
     engine.last_steps = steps
     return int(steps.sum()), dt

@@ -4,11 +4,16 @@ Epsilon follows the **paper's convention**: epsilon is the probability of the
 *greedy* action ("1-greedy" is fully greedy); it starts at 0 and grows by
 ``eps_step`` per episode.  Boltzmann draws P(a) proportional to
 exp(tau Q(s, a)), tau from 0, + ``tau_step`` per episode
-(:class:`prlib.config.ExplorationParams`).  The episode loop is
-:func:`prlib.kernels.learn_runs`; :func:`learn` is its one entry.
+(:class:`prlib.config.ExplorationParams`): a larger tau is greedier.  The episode
+loop is :func:`prlib.kernels.learn_runs`; :func:`learn` is its one entry, and
+:func:`world`, :func:`learning` and :func:`acting` build the kernels' parameters
+(:mod:`prlib.kernels`' named tuples) with the types the kernels are compiled for.
 """
 from __future__ import annotations
 
+import queue
+import threading
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 
@@ -31,8 +36,9 @@ class Strategy:
     """An action-selection rule with its per-episode schedule (Sec. 6).
 
     In episode k: epsilon = min(eps0 + k * deps, 1) is the probability of the
-    greedy action (``egreedy``), tau = tau0 + k * dtau the Boltzmann
-    temperature (``boltzmann``).  ``random`` and ``greedy`` ignore both.
+    greedy action (``egreedy``), tau = tau0 + k * dtau Boltzmann's P(a) proportional to
+    exp(tau Q(s, a)) (``boltzmann``; a larger tau is greedier, the inverse of a
+    temperature).  ``random`` and ``greedy`` ignore both.
     """
 
     name: str
@@ -82,19 +88,82 @@ def start_states(readings, domain: Domain) -> np.ndarray:
     return domain.free_states
 
 
+def world(domain: Domain, readings) -> kernels.World:
+    """The kernels' map and dynamics: the walls, the start cells (the ``starts`` reading)
+    and the wall rule (the ``wall`` and ``noise`` readings)."""
+    starts = np.require(start_states(readings, domain), np.int64, "C")
+    return kernels.World(domain.wall, starts, dynamics(readings)[1])
+
+
+def learning(q: QParams, readings) -> kernels.Learning:
+    """The kernels' Q-learning step: H, alpha, gamma, and the ``gain`` reading's shift."""
+    return kernels.Learning(int(q.horizon), float(q.alpha), float(q.gamma), dynamics(readings)[0])
+
+
+def acting(rule: int, eps: float = 0.0, tau: float = 0.0, psi: float = 0.0, nu: float = 1.0,
+           eps_from_psi: bool = False) -> kernels.Acting:
+    """How an episode acts (:class:`prlib.kernels.Acting`, Table 1): the past policy with
+    probability psi nu**(h-1) at step h, else ``rule`` with epsilon ``eps`` (1 - psi_h if
+    ``eps_from_psi``) and Boltzmann's ``tau`` (larger is greedier)."""
+    return kernels.Acting(int(rule), float(eps), float(tau), float(psi), float(nu), bool(eps_from_psi))
+
+
+def per_run(array, dtype) -> np.ndarray:
+    """``array`` as the kernels take a per-run array: C-contiguous, writable, of ``dtype``
+    (a copy only where it is not), so every call has the one type they are compiled for."""
+    return np.require(array, dtype, "CW")
+
+
+_threads = threading.local()  # the count set by ``threads``, per calling thread
+_pool: ThreadPoolExecutor | None = None
+
+
 @contextmanager
 def threads(n: int | None):
-    """Run the kernels on ``n`` threads inside the block (None: all cores)."""
+    """Run the kernels on ``n`` threads inside the block (None: all cores,
+    ``numba.config.NUMBA_NUM_THREADS``).  Per calling thread, like numba's own."""
     if n is None:
         yield
         return
     n = check_int("threads", n, 1, numba.config.NUMBA_NUM_THREADS)
-    old = numba.get_num_threads()
-    numba.set_num_threads(n)
+    old = getattr(_threads, "n", None)
+    _threads.n = n
     try:
         yield
     finally:
-        numba.set_num_threads(old)
+        _threads.n = old
+
+
+def in_parallel(kernel, runs, *args) -> None:
+    """``kernel(runs, *args)`` over blocks of the runs (the rows of every array of the
+    named tuple ``runs``) on the threads of :func:`threads`; the kernels release the GIL.
+    Small blocks taken in turn keep every thread busy when runs differ in length.  A
+    run's results do not depend on its block: each run has its own stream."""
+    global _pool
+    n = len(runs[0])
+    t = min(getattr(_threads, "n", None) or numba.config.NUMBA_NUM_THREADS, n)
+    if t <= 1:
+        kernel(runs, *args)
+        return
+    size = -(-n // (4 * t))
+    blocks = queue.SimpleQueue()
+    for a in range(0, n, size):
+        blocks.put(a)
+
+    def work():
+        while True:
+            try:
+                a = blocks.get_nowait()
+            except queue.Empty:
+                return
+            kernel(type(runs)(*(x[a:a + size] for x in runs)), *args)
+
+    if _pool is None:
+        _pool = ThreadPoolExecutor(max(1, numba.config.NUMBA_NUM_THREADS - 1), "prlib-kernels")
+    helpers = [_pool.submit(work) for _ in range(t - 1)]
+    work()
+    for f in helpers:
+        f.result()
 
 
 def check_goals(goals, domain: Domain, starts: np.ndarray | None = None) -> np.ndarray:
@@ -149,9 +218,8 @@ def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
     nu = check_float("nu", nu, 0.0, 1.0)
     check_run_memory(runs, q.episodes, domain)
     if library is None or (hasattr(library, "__len__") and len(library) == 0):
-        library = np.zeros((1, S), dtype=np.int8)
-        past_index = np.full(runs, -1, dtype=np.int64)
-    library = check_policies("library", library, domain)
+        library = np.zeros((0, S), dtype=np.int8)  # nothing reused
+    library = per_run(check_policies("library", library, domain), np.int8)
     past_index = check_integers("past_index", np.full(runs, -1) if past_index is None else past_index,
                                 -1, len(library) - 1)
     if past_index.shape != (runs,):
@@ -159,13 +227,13 @@ def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
     Q = np.zeros((runs, S, A)) if Q0 is None else check_array("Q0", Q0, (runs, S, A)).copy()
     gains = np.zeros((runs, q.episodes))
     steps = np.zeros((runs, q.episodes), dtype=np.int32)
-    gain_shift, wall_rule = dynamics(readings)
+    runs_ = kernels.LearnRuns(per_run(seeds, np.uint64), per_run(goals, np.int64),
+                              per_run(past_index, np.int64), per_run(Q, np.float64), gains, steps)
+    act = acting(strategy.rule, strategy.eps0, strategy.tau0, psi, nu, eps_from_psi)
     with threads(n_threads):
-        kernels.learn_runs(seeds, goals, domain.wall, starts, strategy.rule,
-                           strategy.eps0, strategy.deps, strategy.tau0, strategy.dtau,
-                           q.episodes, q.horizon, q.alpha, q.gamma, gain_shift, wall_rule,
-                           library, past_index, psi, nu, eps_from_psi, Q, gains, steps)
-    return LearningResult(gains, steps, Q)
+        in_parallel(kernels.learn_runs, runs_, world(domain, readings), learning(q, readings), act,
+                    kernels.Schedule(float(strategy.deps), float(strategy.dtau)), library)
+    return LearningResult(gains, steps, runs_.Q)
 
 
 @checked

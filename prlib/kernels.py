@@ -1,15 +1,25 @@
 """The jitted episode loops: the only compiled code of prlib.
 
-One step function, one episode function, and two drivers that run many
-independent runs in parallel (``prange`` over runs):
+One step function, one episode function (the inner loop of Table 1) and two
+drivers, each running a block of independent runs:
 
 * :func:`learn_runs`  Q-learning with a fixed action-selection rule, optionally
   biased by a past policy: the baselines of Sec. 6 and pi-reuse (Table 1).
-* :func:`prq_runs`    PRQ-Learning (Table 2): a softmax choice over the gains
-  ``W`` of the library policies and of the policy being learned.
+* :func:`prq_runs`    PRQ-Learning (Table 2): Eq. 4's softmax choice over the
+  gains ``W`` of the library policies and of the policy being learned.
 
-Each run owns a SplitMix64 stream seeded from its own 64-bit seed, so the
-results do not depend on how many threads share the runs.
+Their parameters come in named tuples (:class:`World`, :class:`Learning`,
+:class:`Acting`, :class:`Schedule`, :class:`PRQ`, and the per-run arrays
+:class:`LearnRuns`, :class:`PRQRuns`), built by name in prlib.exploration and
+prlib.reuse.  Each run owns a SplitMix64 stream seeded from its own 64-bit seed,
+so the results do not depend on how the runs are split into blocks or threads
+(:func:`prlib.exploration.in_parallel`).  The drivers release the GIL.
+
+Compilation: the helpers are marked ``forceinline``, inlined by LLVM, which
+compiles in a fraction of the time of numba's IR-level inlining and runs as
+fast; :func:`_episode` is one function shared by both drivers, compiled once.
+Every argument reaches the kernels with one type (the tuples fix them), so
+each function has one specialization.
 
 Conventions kept everywhere:
 
@@ -21,13 +31,17 @@ Conventions kept everywhere:
 * ``wall_rule`` is the rule of a move: how a wall blocks it (:data:`PATH` or
   :data:`ENDPOINT`, the ``wall`` reading) plus where its noise goes (:data:`XY`,
   :data:`ALONG` or :data:`AFTER`, the ``noise`` reading), e.g. ``ENDPOINT + AFTER``;
-  :data:`PATH` and :data:`ENDPOINT` alone are today's ``xy`` noise.
+  :data:`PATH` and :data:`ENDPOINT` alone are the ``xy`` noise.
 * Exploration rules use the paper's epsilon: the probability of acting
   *greedily* (Sec. 6).
+* tau is Eq. 4's: P proportional to exp(tau x), so a larger tau is greedier
+  (tau = 0 is uniform, tau -> inf the arg max); it is the inverse of a temperature.
 * The goal is terminal: its Q-target is the reward alone.
 """
+from typing import NamedTuple
+
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 # Action-selection rules (Sec. 6).
 RANDOM, GREEDY, EGREEDY, BOLTZMANN = 0, 1, 2, 3
@@ -42,8 +56,8 @@ NOISE_MODELS = ("xy", "along", "after")
 NOISE_CODES = (XY, ALONG, AFTER)
 SAMPLE, ARGMAX = 0, 1           # Eq. 4: draw from P, or take its arg max (ties at random)
 EQ4_CHOICES = ("sample", "argmax")
-# Other rules for PRQ-Learning's choice of a policy (notebook 08, beyond the paper): each
-# takes one parameter ``c`` (see :func:`_choose`).
+# Other rules for PRQ-Learning's choice of a policy (notebook 08, beyond the paper), beside
+# Eq. 4's: each takes one parameter ``c`` (see :func:`beyond_eq4`).
 UCB1, THOMPSON, EPS_DECAY, FIXED = 2, 3, 4, 5
 CHOICE_RULES = EQ4_CHOICES + ("ucb1", "thompson", "eps-decay", "fixed")
 
@@ -58,13 +72,86 @@ _M2 = np.uint64(0x94D049BB133111EB)
 _S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
 _TO_UNIT = 1.0 / 9007199254740992.0  # 2**-53
 
+_inline = njit(forceinline=True, error_model="numpy")  # a helper, inlined by LLVM
 
+
+# ---------------------------------------------------------------- the kernels' parameters
+class World(NamedTuple):
+    """The map and its dynamics (Sec. 6)."""
+    wall: np.ndarray     # uint8 [y, x], 1 = wall (read-only, Domain.wall)
+    starts: np.ndarray   # int64 cells an episode starts from (the ``starts`` reading)
+    wall_rule: int       # PATH or ENDPOINT, plus XY, ALONG or AFTER
+
+
+class Learning(NamedTuple):
+    """Q-learning's step (Sec. 6): Q(s,a) <- (1 - alpha) Q(s,a) + alpha (r + gamma max Q(s',.))."""
+    H: int               # the horizon: steps per episode at most
+    alpha: float         # 0: no learning (a fixed policy evaluated)
+    gamma: float
+    gain_shift: int      # the ``gain`` reading: gamma ** (h - 1 + gain_shift)
+
+
+class Acting(NamedTuple):
+    """How an episode picks its actions (Table 1, Sec. 6): at the h-th step the past
+    policy with probability psi_h = psi nu**(h-1), otherwise ``rule`` with epsilon =
+    1 - psi_h if ``eps_from_psi`` (Sec. 6.1), else ``eps``.  psi = 0: no past policy."""
+    rule: int            # RANDOM, GREEDY, EGREEDY or BOLTZMANN
+    eps: float           # the probability of the greedy action (egreedy)
+    tau: float           # Boltzmann: P(a) proportional to exp(tau Q(s,a)); larger is greedier
+    psi: float
+    nu: float
+    eps_from_psi: bool
+
+
+class Schedule(NamedTuple):
+    """Per-episode growth of :class:`Acting`'s eps and tau in :func:`learn_runs` (Sec. 6):
+    in episode k, eps = min(eps + k deps, 1) and tau = tau + k dtau."""
+    deps: float
+    dtau: float
+
+
+class PRQ(NamedTuple):
+    """PRQ-Learning's choice of a policy (Table 2) and its gains' update."""
+    choice: int          # SAMPLE or ARGMAX (Eq. 4), or a rule beyond it (UCB1 ...)
+    c: float             # the parameter of a rule beyond Eq. 4
+    tau0: float          # Eq. 4's tau in episode k: tau0 + k dtau (larger is greedier)
+    dtau: float
+    w_window: int        # > 0: W_Omega weighs its last w_window episodes (``w_omega`` greedy)
+
+
+class LearnRuns(NamedTuple):
+    """The per-run arrays of :func:`learn_runs` (run r: row r of each)."""
+    seeds: np.ndarray       # uint64: the run's stream
+    goals: np.ndarray       # int64 goal states
+    past_index: np.ndarray  # int64 row of the library reused with pi-reuse, -1: none
+    Q: np.ndarray           # float64 runs x S x A, updated in place
+    gains: np.ndarray       # float64 runs x K, the gain of every episode (out)
+    steps: np.ndarray       # int32 runs x K, its steps (out)
+
+
+class PRQRuns(NamedTuple):
+    """The per-run arrays of :func:`prq_runs` (run r: row r of each)."""
+    seeds: np.ndarray     # uint64
+    goals: np.ndarray     # int64
+    library: np.ndarray   # int8 runs x n x S: run r reuses library[r, :lib_size[r]]
+    lib_size: np.ndarray  # int64
+    Q: np.ndarray         # float64 runs x S x A
+    gains: np.ndarray     # float64 runs x K (out)
+    steps: np.ndarray     # int32 runs x K (out)
+    chosen: np.ndarray    # int32 runs x K: the policy of each episode, 0 = Pi_Omega (out)
+    W: np.ndarray         # float64 runs x n+1: the gains of Table 2, updated in place
+    U: np.ndarray         # float64 runs x n+1: how often each policy was used
+    W_trace: np.ndarray   # float64 runs x K x n+1: W after episode k (K = 0: not kept)
+    P_trace: np.ndarray   # float64 runs x K x n+1: the P episode k was chosen with
+
+
+# ---------------------------------------------------------------- random numbers
 # The random state is a uint64 carried by value through every helper
 # (``st, u = uniform(st)``): held in a register, not re-read from memory around
 # every Q write.  The array-taking functions at the end of the module are the
 # interface for Python callers and tests.
 
-@njit(inline="always")
+@_inline
 def _next(st):
     """SplitMix64: the next state and 64 random bits."""
     st = st + _GOLDEN
@@ -74,44 +161,46 @@ def _next(st):
     return st, z ^ (z >> _S31)
 
 
-@njit(inline="always")
+@_inline
 def uniform(st):
     """A float in [0, 1) with 53 random bits."""
     st, z = _next(st)
     return st, float(z >> _S11) * _TO_UNIT
 
 
-@njit(inline="always")
+@_inline
 def randint(st, n):
     """An integer in [0, n)."""
     st, u = uniform(st)
     return st, int(u * n)
 
 
-@njit(inline="always")
-def greedy_action(Q, s, st):
-    """arg max_a Q[s, a], ties broken uniformly at random.  (The helpers index
-    Q[s, a] rather than take a row view: measurably faster in the hot loop.)"""
-    best = Q[s, 0]
+# The vectors of the kernels are rows of 2-d arrays (Q[s], W[r], P[r]), indexed X[i, j]:
+# a row view would be a new array, reference-counted, in every step.
+
+@_inline
+def arg_max(X, i, n, st):
+    """arg max_j X[i, j] over j < n, ties broken uniformly at random (one draw, only on a tie)."""
+    best = X[i, 0]
     n_best = 1
-    for a in range(1, N_ACTIONS):
-        if Q[s, a] > best:
-            best = Q[s, a]
+    for j in range(1, n):
+        if X[i, j] > best:
+            best = X[i, j]
             n_best = 1
-        elif Q[s, a] == best:
+        elif X[i, j] == best:
             n_best += 1
     pick = 0
     if n_best > 1:
         st, pick = randint(st, n_best)
-    for a in range(N_ACTIONS):
-        if Q[s, a] == best:
+    for j in range(n):
+        if X[i, j] == best:
             if pick == 0:
-                return st, a
+                return st, j
             pick -= 1
     return st, 0  # unreachable
 
 
-@njit(inline="always")
+@_inline
 def _weight(tau, d):
     """exp(tau d) for d = x - max x <= 0, a softmax weight, for any tau >= 0 up to inf:
     the maximum weighs 1 (exactly exp(0) for a finite tau, where inf * 0 would be NaN),
@@ -121,53 +210,72 @@ def _weight(tau, d):
     return np.exp(tau * d)
 
 
-@njit(inline="always")
-def boltzmann_action(Q, s, tau, st):
-    """P(a) proportional to exp(tau Q(s, a)) (Sec. 6), shifted by max Q for stability."""
-    q = Q[s]
-    n = N_ACTIONS
-    best = q[0]
-    for a in range(1, n):
-        best = max(best, q[a])
+@_inline
+def softmax(X, i, n, tau):
+    """The softmax of Eq. 4 (and of Boltzmann, Sec. 6) over X[i, j], j < n, shifted by
+    the maximum m so that no weight overflows: returns (m, Z), Z = sum_j exp(tau (X[i, j]
+    - m)), and P_j = _weight(tau, X[i, j] - m) / Z.  A larger tau is greedier.  (The
+    weights are recomputed where used: stored in an array, they would cost the hot loop
+    a memory write that may alias Q.)"""
+    best = X[i, 0]
+    for j in range(1, n):
+        best = max(best, X[i, j])
     total = 0.0
-    for a in range(n):
-        total += _weight(tau, q[a] - best)
+    for j in range(n):
+        total += _weight(tau, X[i, j] - best)
+    return best, total
+
+
+@_inline
+def _normal(st):
+    """A standard normal variate (Box-Muller, one of the pair)."""
+    st, u = uniform(st)
+    st, v = uniform(st)
+    return st, np.sqrt(-2.0 * np.log(1.0 - u)) * np.cos(2.0 * np.pi * v)
+
+
+# ---------------------------------------------------------------- an action, a move (Sec. 6)
+@_inline
+def boltzmann_action(Q, s, tau, st):
+    """Boltzmann (Sec. 6): a drawn with P(a) proportional to exp(tau Q(s, a)) (:func:`softmax`)."""
+    best, total = softmax(Q, s, N_ACTIONS, tau)
     st, u = uniform(st)
     u *= total
-    for a in range(n - 1):
-        u -= _weight(tau, q[a] - best)
+    for a in range(N_ACTIONS - 1):
+        u -= _weight(tau, Q[s, a] - best)
         if u < 0.0:
             return st, a
-    return st, n - 1
+    return st, N_ACTIONS - 1
 
 
-@njit(inline="always")
+@_inline
 def _select(Q, s, rule, eps, tau, st):
-    """One action of a rule; ``eps`` is the probability of the greedy action."""
+    """One action of ``rule`` in state s (Sec. 6); ``eps`` is the probability of the greedy
+    action, ``tau`` Boltzmann's (P(a) proportional to exp(tau Q(s, a)), larger is greedier)."""
     if rule == GREEDY:
-        return greedy_action(Q, s, st)
+        return arg_max(Q, s, N_ACTIONS, st)
     if rule == EGREEDY:
         st, u = uniform(st)
         if u < eps:
-            return greedy_action(Q, s, st)
+            return arg_max(Q, s, N_ACTIONS, st)
         return randint(st, N_ACTIONS)
     if rule == BOLTZMANN:
         return boltzmann_action(Q, s, tau, st)
     return randint(st, N_ACTIONS)
 
 
-@njit(inline="always")
-def _start(free_cells, goal, st):
-    """A uniform cell of ``free_cells`` other than the goal (the start of an episode:
+@_inline
+def _start(starts, goal, st):
+    """A uniform cell of ``starts`` other than the goal (the start of an episode:
     the free or the room cells, the ``starts`` reading, docs/readings.md).
     The caller guarantees one exists (prlib.exploration.check_goals)."""
     while True:
-        st, i = randint(st, free_cells.shape[0])
-        if free_cells[i] != goal:
-            return st, free_cells[i]
+        st, i = randint(st, starts.shape[0])
+        if starts[i] != goal:
+            return st, starts[i]
 
 
-@njit(inline="always")
+@_inline
 def in_cell(c, u):
     """The coordinate c + u for u in [0, 1), kept inside [c, c + 1): in floating
     point c + u rounds up to c + 1 when u is within half an ulp of 1."""
@@ -177,7 +285,7 @@ def in_cell(c, u):
     return x
 
 
-@njit(inline="always")
+@_inline
 def _slab(p, d, lo, t0, t1):
     """Clip the parameter interval [t0, t1] of p + t d to lo <= p + t d < lo + 1."""
     if d == 0.0:
@@ -189,7 +297,7 @@ def _slab(p, d, lo, t0, t1):
     return max(t0, min(a, b)), min(t1, max(a, b))
 
 
-@njit(inline="always")
+@_inline
 def _crosses(x0, y0, x1, y1, cx, cy):
     """Whether the segment (x0, y0)-(x1, y1) passes through the inside of cell
     [cx, cx+1) x [cy, cy+1) (slab test; touching an edge or corner does not count)."""
@@ -198,7 +306,7 @@ def _crosses(x0, y0, x1, y1, cx, cy):
     return t0 < t1
 
 
-@njit(inline="always")
+@_inline
 def _blocked(wall, x, y, nx, ny, path):
     """Whether a straight step from (x, y) to (nx, ny) is blocked: it ends in a wall
     cell or off the map, or, with ``path``, its straight path passes through a wall cell."""
@@ -217,7 +325,7 @@ def _blocked(wall, x, y, nx, ny, path):
     return False
 
 
-@njit(inline="always")
+@_inline
 def _move(wall, x, y, a, wall_rule, st):
     """Unit move plus U(-0.2, 0.2) noise (Sec. 6).  Walls block the motion: a move
     that ends in a wall cell or off the map keeps the robot where it was, and so,
@@ -258,26 +366,23 @@ def _move(wall, x, y, a, wall_rule, st):
     return st, nx, ny
 
 
-@njit(inline="always")
-def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
-             eps_from_psi, H, alpha, gamma, gain_shift, wall_rule, st):
-    """One Q-learning episode (the inner loop of Table 1).
-
-    At the h-th step (h = 1 .. H, as notebook 02 counts) the past policy ``past`` is
-    followed with probability psi_h = psi * nu**(h-1); otherwise ``rule`` picks the action, with
-    epsilon = 1 - psi_h when ``eps_from_psi`` (Sec. 6.1), else ``eps``.  With
-    ``psi = 0`` this is a plain episode of the rule.  Q is updated in place
-    after every step (``alpha = 0``: no learning).  Returns (state, discounted
-    gain, steps taken).
-    """
+# ---------------------------------------------------------------- an episode (Table 1)
+@njit(nogil=True, error_model="numpy")
+def _episode(world, learning, act, Q, goal, past, st):
+    """One Q-learning episode, the inner loop of Table 1, acting as ``act`` says
+    (:class:`Acting`; ``past`` is read only where psi > 0, else it may be empty).
+    At the h-th step (h = 1 .. H, as notebook 02 counts) psi_h = psi nu**(h-1).
+    Q is updated in place after every step (alpha = 0: no learning).  Returns (state, discounted gain (Eq. 1), steps taken)."""
+    wall = world.wall
     ncols = wall.shape[1]
-    st, s = _start(free_cells, goal, st)
+    alpha, gamma = learning.alpha, learning.gamma
+    st, s = _start(world.starts, goal, st)
     st, u = uniform(st)
     st, v = uniform(st)
     x = in_cell(s % ncols, u)
     y = in_cell(s // ncols, v)
-    psi_h = psi
-    for h in range(H):
+    psi_h = act.psi
+    for h in range(learning.H):
         follow_past = False
         if psi_h > 0.0:
             st, u = uniform(st)
@@ -285,200 +390,161 @@ def _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
         if follow_past:
             a = past[s]
         else:
-            e = 1.0 - psi_h if eps_from_psi else eps
-            st, a = _select(Q, s, rule, e, tau, st)
-        st, x, y = _move(wall, x, y, a, wall_rule, st)
+            e = 1.0 - psi_h if act.eps_from_psi else act.eps
+            st, a = _select(Q, s, act.rule, e, act.tau, st)
+        st, x, y = _move(wall, x, y, a, world.wall_rule, st)
         s2 = int(y) * ncols + int(x)
         if s2 == goal:
             Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * 1.0
-            return st, gamma ** (h + gain_shift), h + 1
+            return st, gamma ** (h + learning.gain_shift), h + 1
         best = Q[s2, 0]
         for b in range(1, N_ACTIONS):
             best = max(best, Q[s2, b])
         Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * gamma * best
         s = s2
-        psi_h *= nu
-    return st, 0.0, H
+        psi_h *= act.nu
+    return st, 0.0, learning.H
 
 
-@njit(parallel=True, cache=True)
-def learn_runs(seeds, goals, wall, free_cells, rule, eps0, deps, tau0, dtau,
-               K, H, alpha, gamma, gain_shift, wall_rule, library, past_index, psi, nu,
-               eps_from_psi, Q, gains, steps):
-    """``len(seeds)`` independent learning runs of K episodes each.
-
-    Run r learns task ``goals[r]`` starting from ``Q[r]`` (updated in place),
-    reusing ``library[past_index[r]]`` with pi-reuse when ``past_index[r] >= 0``.
-    In episode k, epsilon = min(eps0 + k deps, 1) and tau = tau0 + k dtau.
-    Per-episode gains and steps are written to ``gains[r, k]``, ``steps[r, k]``.
-    """
-    for r in prange(seeds.shape[0]):
-        st = seeds[r]
-        p = past_index[r]
-        past = library[max(p, 0)]
-        run_psi = psi if p >= 0 else 0.0
-        for k in range(K):
-            eps = min(eps0 + k * deps, 1.0)
-            tau = tau0 + k * dtau
-            st, g, n = _episode(wall, free_cells, goals[r], Q[r], past, run_psi, nu,
-                                rule, eps, tau, eps_from_psi, H, alpha, gamma,
-                                gain_shift, wall_rule, st)
-            gains[r, k] = g
-            steps[r, k] = n
+@njit(nogil=True, cache=True, error_model="numpy")
+def learn_runs(runs, world, learning, act, schedule, library):
+    """Independent learning runs of K episodes each (K = ``runs.gains.shape[1]``),
+    Q-learning with ``act`` (Sec. 6), and pi-reuse (Table 1) of
+    ``library[runs.past_index[r]]`` where that is >= 0 (elsewhere psi = 0).
+    In episode k, epsilon = min(act.eps + k deps, 1) and tau = act.tau + k dtau
+    (:class:`Schedule`).  Fills ``runs.gains`` and ``runs.steps``, updates ``runs.Q``."""
+    no_policy = np.empty(0, np.int8)
+    for r in range(runs.seeds.shape[0]):
+        st = runs.seeds[r]
+        p = runs.past_index[r]
+        past = library[p] if p >= 0 else no_policy
+        psi = act.psi if p >= 0 else 0.0
+        for k in range(runs.gains.shape[1]):
+            eps = min(act.eps + k * schedule.deps, 1.0)
+            tau = act.tau + k * schedule.dtau
+            k_act = Acting(act.rule, eps, tau, psi, act.nu, act.eps_from_psi)
+            st, g, n = _episode(world, learning, k_act, runs.Q[r], runs.goals[r], past, st)
+            runs.gains[r, k] = g
+            runs.steps[r, k] = n
 
 
-@njit(inline="always")
-def _draw(P, n, st):
-    """An index j < n drawn with probability P[j]."""
+# ---------------------------------------------------------------- a policy's choice (Table 2)
+@_inline
+def eq4_probabilities(W, r, n, tau, P):
+    """Eq. 4: P(Pi_j) = exp(tau W_j) / sum_p exp(tau W_p) over j < n (row r of W, into
+    row r of P).  A larger tau is greedier."""
+    best, total = softmax(W, r, n, tau)
+    for j in range(n):
+        P[r, j] = _weight(tau, W[r, j] - best) / total
+
+
+@_inline
+def eq4(W, r, n, tau, argmax, P, st):
+    """Eq. 4's choice: the index drawn from P = :func:`eq4_probabilities`, left in P[r],
+    or with ``argmax`` its arg max (ties at random)."""
+    eq4_probabilities(W, r, n, tau, P)
+    if argmax:
+        return arg_max(P, r, n, st)
     st, u = uniform(st)
-    for i in range(n - 1):
-        u -= P[i]
+    for j in range(n - 1):
+        u -= P[r, j]
         if u < 0.0:
-            return st, i
+            return st, j
     return st, n - 1
 
 
-@njit(inline="always")
-def _arg_max(P, n, st):
-    """arg max_j P[j] over j < n, ties broken uniformly at random."""
-    best = P[0]
-    n_best = 1
-    for j in range(1, n):
-        if P[j] > best:
-            best = P[j]
-            n_best = 1
-        elif P[j] == best:
-            n_best += 1
-    pick = 0
-    if n_best > 1:
-        st, pick = randint(st, n_best)
-    for j in range(n):
-        if P[j] == best:
-            if pick == 0:
-                return st, j
-            pick -= 1
-    return st, 0  # unreachable
-
-
-@njit(inline="always")
-def softmax(W, n, tau, out):
-    """P(Pi_j) = exp(tau W_j) / sum_p exp(tau W_p) over j < n (Eq. 4)."""
-    best = W[0]
-    for j in range(1, n):
-        best = max(best, W[j])
-    total = 0.0
-    for j in range(n):
-        out[j] = _weight(tau, W[j] - best)
-        total += out[j]
-    for j in range(n):
-        out[j] /= total
-
-
-@njit(inline="always")
-def _normal(st):
-    """A standard normal variate (Box-Muller, one of the pair)."""
-    st, u = uniform(st)
-    st, v = uniform(st)
-    return st, np.sqrt(-2.0 * np.log(1.0 - u)) * np.cos(2.0 * np.pi * v)
-
-
-@njit(inline="always")
-def _choose(choice, c, W, U, n, k, tau, P, st):
-    """The policy PRQ-Learning reuses in episode k (k = 0, 1, ...), of j < n (0: Pi_Omega).
-
-    ``SAMPLE``/``ARGMAX``: Eq. 4 (P = softmax(tau W), drawn or its arg max).  The others
-    (notebook 08, ours) leave in P the indicator of the policy chosen:
+@_inline
+def beyond_eq4(choice, c, W, U, r, n, k, P, st):
+    """A rule beyond the paper in place of Eq. 4 (notebook 08), for episode k (k = 0, 1, ...)
+    of run r (row r of W, U and P), with parameter c; leaves in P[r] the indicator of the
+    policy chosen.
     ``UCB1`` (Auer, Cesa-Bianchi & Fischer 2002): every policy once in index order, then
     arg max W_j + c sqrt(2 ln k / U_j);  ``THOMPSON``: Gaussian Thompson sampling on the
     episode gains, arg max of W_j + c z_j / sqrt(U_j + 1), z_j standard normal;
     ``EPS_DECAY``: the decaying epsilon-greedy of Auer et al. (2002), a uniform policy
     with probability min(1, c n / (k + 1)), else arg max W;  ``FIXED``: always j = c
-    (the reference "always reuse policy c").  Ties of an arg max are broken at random.
-    """
-    if choice == SAMPLE or choice == ARGMAX:
-        softmax(W, n, tau, P)
-        if choice == SAMPLE:
-            return _draw(P, n, st)
-        return _arg_max(P, n, st)
+    (the reference "always reuse policy c").  Ties of an arg max are broken at random."""
     j = 0
     if choice == FIXED:
         j = int(c)
     elif choice == UCB1:
         j = -1
         for i in range(n):
-            if U[i] == 0.0:
+            if U[r, i] == 0.0:
                 j = i
                 break
         if j < 0:
             for i in range(n):
-                P[i] = W[i] + c * np.sqrt(2.0 * np.log(k) / U[i])
-            st, j = _arg_max(P, n, st)
+                P[r, i] = W[r, i] + c * np.sqrt(2.0 * np.log(k) / U[r, i])
+            st, j = arg_max(P, r, n, st)
     elif choice == THOMPSON:
         for i in range(n):
             st, z = _normal(st)
-            P[i] = W[i] + c * z / np.sqrt(U[i] + 1.0)
-        st, j = _arg_max(P, n, st)
+            P[r, i] = W[r, i] + c * z / np.sqrt(U[r, i] + 1.0)
+        st, j = arg_max(P, r, n, st)
     else:  # EPS_DECAY
         st, u = uniform(st)
         if u < min(1.0, c * n / (k + 1.0)):
             st, j = randint(st, n)
         else:
-            st, j = _arg_max(W, n, st)
+            st, j = arg_max(W, r, n, st)
     for i in range(n):
-        P[i] = 1.0 if i == j else 0.0
+        P[r, i] = 1.0 if i == j else 0.0
     return st, j
 
 
-@njit(parallel=True, cache=True)
-def prq_runs(seeds, goals, wall, free_cells, library, lib_size, tau0, dtau,
-             K, H, psi, nu, alpha, gamma, gain_shift, wall_rule, choice, choice_c,
-             w_window, Q, gains, steps, chosen, W, U, W_trace, P_trace):
-    """PRQ-Learning (Table 2), one independent run per seed.
+@_inline
+def choose_policy(prq, W, U, r, n, k, P, st):
+    """The policy PRQ-Learning reuses in episode k of run r, of j < n (0: Pi_Omega): Eq. 4
+    with tau = tau0 + k dtau (:func:`eq4`), or the rule beyond it that ``prq.choice``
+    names (:func:`beyond_eq4`).  P[r] is left holding the probabilities chosen with."""
+    if prq.choice == SAMPLE or prq.choice == ARGMAX:
+        return eq4(W, r, n, prq.tau0 + k * prq.dtau, prq.choice == ARGMAX, P, st)
+    return beyond_eq4(prq.choice, prq.c, W, U, r, n, k, P, st)
 
-    Run r learns ``goals[r]`` reusing ``library[r, :lib_size[r]]``.  Index 0 of
-    ``W``/``U`` is the policy being learned, index i the i-th library policy.
-    Each episode picks Pi_k by the softmax P of Eq. 4 (tau = tau0 + k dtau):
-    drawn from P (``choice == SAMPLE``) or its arg max, ties at random
-    (``ARGMAX``); another rule of :data:`CHOICE_RULES` with parameter ``choice_c``
-    replaces Eq. 4 (:func:`_choose`).  k = 0 runs a fully greedy Q-learning episode, k > 0 a
-    one-episode pi-reuse of that policy with epsilon = 1 - psi_h.  Then
-    W_k <- (W_k U_k + R)/(U_k + 1), U_k <- U_k + 1, except that with
-    ``w_window > 0`` W_0 weighs the recent episodes of Pi_Omega: once U_0 >=
-    w_window, W_0 <- W_0 + (R - W_0) / w_window (the ``greedy`` reading of W_Omega).
-    ``W_trace[r, k]`` holds W after episode k and ``P_trace[r, k]`` the
-    probabilities it was chosen with; pass arrays with 0 episodes to skip them.
-    """
-    trace = W_trace.shape[1] > 0
-    for r in prange(seeds.shape[0]):
-        st = seeds[r]
-        n = lib_size[r] + 1
-        P = np.empty(n)
-        for k in range(K):
-            st, j = _choose(choice, choice_c, W[r], U[r], n, k, tau0 + k * dtau, P, st)
+
+@njit(nogil=True, cache=True, error_model="numpy")
+def prq_runs(runs, world, learning, prq, omega, reuse):
+    """PRQ-Learning (Table 2), one independent run per seed, K = ``runs.gains.shape[1]``
+    episodes each.  Run r learns ``runs.goals[r]`` reusing ``runs.library[r, :lib_size[r]]``;
+    index 0 of W and U is Pi_Omega, the policy being learned, index i the i-th library
+    policy.  Episode k picks Pi_k (:func:`choose_policy`), then runs one episode acting
+    as ``omega`` (Pi_Omega: fully greedy Q-learning) or as ``reuse`` (a past policy: a
+    one-episode pi-reuse, Table 1).  Then W_k <- (W_k U_k + R)/(U_k + 1), U_k <- U_k + 1,
+    except that with ``prq.w_window > 0`` W_0 weighs the recent episodes of Pi_Omega:
+    once U_0 >= w_window, W_0 <- W_0 + (R - W_0) / w_window (the ``greedy`` reading of
+    W_Omega).  ``W_trace[r, k]`` holds W after episode k and ``P_trace[r, k]`` the
+    probabilities it was chosen with (arrays with 0 episodes: not kept)."""
+    trace = runs.W_trace.shape[1] > 0
+    no_policy = np.empty(0, np.int8)
+    W, U = runs.W, runs.U
+    P = np.empty_like(W)
+    for r in range(runs.seeds.shape[0]):
+        st = runs.seeds[r]
+        n = runs.lib_size[r] + 1
+        for k in range(runs.gains.shape[1]):
+            st, j = choose_policy(prq, W, U, r, n, k, P, st)
             if j == 0:
-                st, g, m = _episode(wall, free_cells, goals[r], Q[r], library[r, 0], 0.0, nu,
-                                    GREEDY, 1.0, 0.0, False, H, alpha, gamma, gain_shift,
-                                    wall_rule, st)
+                st, g, m = _episode(world, learning, omega, runs.Q[r], runs.goals[r], no_policy, st)
             else:
-                st, g, m = _episode(wall, free_cells, goals[r], Q[r], library[r, j - 1], psi,
-                                    nu, EGREEDY, 0.0, 0.0, True, H, alpha, gamma, gain_shift,
-                                    wall_rule, st)
-            if j == 0 and w_window > 0 and U[r, 0] >= w_window:
-                W[r, 0] += (g - W[r, 0]) / w_window  # an exponential window of recent episodes
+                st, g, m = _episode(world, learning, reuse, runs.Q[r], runs.goals[r],
+                                    runs.library[r, j - 1], st)
+            if j == 0 and prq.w_window > 0 and U[r, 0] >= prq.w_window:
+                W[r, 0] += (g - W[r, 0]) / prq.w_window  # an exponential window of recent episodes
             else:
                 W[r, j] = (W[r, j] * U[r, j] + g) / (U[r, j] + 1.0)  # Table 2
             U[r, j] += 1.0
-            gains[r, k] = g
-            steps[r, k] = m
-            chosen[r, k] = j
+            runs.gains[r, k] = g
+            runs.steps[r, k] = m
+            runs.chosen[r, k] = j
             if trace:
                 for i in range(n):
-                    W_trace[r, k, i] = W[r, i]
-                    P_trace[r, k, i] = P[i]
+                    runs.W_trace[r, k, i] = W[r, i]
+                    runs.P_trace[r, k, i] = P[r, i]
 
 
-# --- array-state interface for Python callers (tests, theory): ``rng`` is a
-# one-element uint64 array holding the state, advanced in place.
+# --- array-state interface for Python callers (tests, theory, the gymnasium environment):
+# ``rng`` is a one-element uint64 array holding the state, advanced in place.
 
 @njit(cache=True)
 def move(wall, x, y, a, wall_rule, rng):
@@ -487,27 +553,38 @@ def move(wall, x, y, a, wall_rule, rng):
     return nx, ny
 
 
-@njit
-def choose(W, choice, tau, rng):
-    """Eq. 4's choice from Python: the index drawn (or arg max) from softmax(tau W)."""
-    n = W.shape[0]
-    P = np.empty(n)
-    softmax(W, n, tau, P)
-    if choice == SAMPLE:
-        rng[0], j = _draw(P, n, rng[0])
-    else:
-        rng[0], j = _arg_max(P, n, rng[0])
-    return j
+@njit(cache=True)
+def moves(wall, x, y, a, wall_rule, rng):
+    """:func:`_move` from Python for many positions ``x[i], y[i]`` (each moved once with
+    action ``a``, in order, on one stream): the new positions (x, y) as two arrays."""
+    nx = np.empty(x.shape[0])
+    ny = np.empty(x.shape[0])
+    st = rng[0]
+    for i in range(x.shape[0]):
+        st, nx[i], ny[i] = _move(wall, x[i], y[i], a, wall_rule, st)
+    rng[0] = st
+    return nx, ny
 
 
 @njit
 def choose_rule(W, U, choice, c, k, tau, rng):
-    """:func:`_choose` from Python: the policy a rule of :data:`CHOICE_RULES` picks in
-    episode k from the gains ``W`` and counts ``U``."""
+    """:func:`choose_policy` from Python: the policy Eq. 4 (``SAMPLE``, ``ARGMAX``, with
+    tau) or a rule beyond it (:data:`CHOICE_RULES`, with c) picks in episode k from the
+    gains ``W`` and counts ``U``."""
     n = W.shape[0]
-    P = np.empty(n)
-    rng[0], j = _choose(choice, c, W, U, n, k, tau, P, rng[0])
+    P = np.empty((1, n))
+    rng[0], j = choose_policy(PRQ(choice, c, tau, 0.0, 0), W.reshape(1, n), U.reshape(1, n), 0,
+                              n, k, P, rng[0])
     return j
+
+
+@njit
+def probabilities(W, tau):
+    """:func:`eq4_probabilities` from Python: Eq. 4's P for the gains ``W`` (1-D)."""
+    n = W.shape[0]
+    P = np.empty((1, n))
+    eq4_probabilities(W.reshape(1, n), 0, n, tau, P)
+    return P[0]
 
 
 @njit
@@ -518,18 +595,18 @@ def select_action(q, rule, eps, tau, rng):
 
 
 @njit
-def start_state(free_cells, goal, rng):
+def start_state(starts, goal, rng):
     """:func:`_start` from Python."""
-    rng[0], s = _start(free_cells, goal, rng[0])
+    rng[0], s = _start(starts, goal, rng[0])
     return s
 
 
 @njit(cache=True)
-def start_position(free_cells, goal, ncols, rng):
+def start_position(starts, goal, ncols, rng):
     """An episode's start from Python, drawn exactly as :func:`_episode` draws it:
-    a uniform cell of ``free_cells`` other than the goal, a uniform position inside it.
+    a uniform cell of ``starts`` other than the goal, a uniform position inside it.
     Returns (x, y)."""
-    st, s = _start(free_cells, goal, rng[0])
+    st, s = _start(starts, goal, rng[0])
     st, u = uniform(st)
     st, v = uniform(st)
     rng[0] = st
@@ -537,11 +614,9 @@ def start_position(free_cells, goal, ncols, rng):
 
 
 @njit
-def episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
-            eps_from_psi, H, alpha, gamma, gain_shift, wall_rule, rng):
+def episode(world, learning, act, Q, goal, past, rng):
     """:func:`_episode` from Python: returns (discounted gain, steps)."""
-    rng[0], g, n = _episode(wall, free_cells, goal, Q, past, psi, nu, rule, eps, tau,
-                            eps_from_psi, H, alpha, gamma, gain_shift, wall_rule, rng[0])
+    rng[0], g, n = _episode(world, learning, act, Q, goal, past, rng[0])
     return g, n
 
 

@@ -16,7 +16,8 @@ from .checks import (PrlibError, check_array, check_choice, check_float, check_i
                      check_memory, check_seeds, show)
 from .config import PRQParams, QParams, Readings, ReuseParams, checked
 from .domain import OFFICE, Domain, Task, as_task, check_domain, check_policies, same_map
-from .exploration import Strategy, check_goals, check_run_memory, dynamics, learn, start_states, threads
+from .exploration import (Strategy, acting, check_goals, check_run_memory, in_parallel, learn, learning,
+                          per_run, start_states, threads, world)
 from .progress import progress
 from .results import LearningResult, run_seeds
 
@@ -292,9 +293,6 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
                          f"got {libraries.shape}")
     if lib_sizes.shape != (runs,) or lib_sizes.min() < 0 or lib_sizes.max() > libraries.shape[1]:
         raise PrlibError(f"lib_sizes: expected {runs} sizes in [0, {libraries.shape[1]}]")
-    n1 = libraries.shape[1] + 1
-    if libraries.shape[1] == 0:  # the kernel wants one (never used) policy slot
-        libraries = np.zeros((runs, 1, S), dtype=np.int8)
     Q = np.zeros((runs, S, A))
     gains = np.zeros((runs, K))
     steps = np.zeros((runs, K), dtype=np.int32)
@@ -303,7 +301,6 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
     U = np.zeros((runs, n1))
     W_trace = np.zeros((runs, K if trace else 0, n1))
     P_trace = np.zeros((runs, K if trace else 0, n1))
-    gain_shift, wall_rule = dynamics(readings)
     if rule is None:
         choice = kernels.EQ4_CHOICES.index(readings.eq4)
     else:
@@ -313,11 +310,18 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
             raise PrlibError(f"rule_c: the policy 'fixed' reuses, an integer in [0, {lib_sizes.min()}], "
                              f"got {rule_c}")
     w_window = readings.w_window if readings.w_omega == "greedy" else 0
+    runs_ = kernels.PRQRuns(per_run(seeds, np.uint64), per_run(goals, np.int64),
+                            per_run(libraries, np.int8), per_run(lib_sizes, np.int64),
+                            Q, gains, steps, chosen, W, U, W_trace, P_trace)
+    prq_ = kernels.PRQ(choice, float(rule_c), float(prq_params.tau0), float(prq_params.dtau),
+                       int(w_window))
+    # Table 2: Pi_Omega's episode is fully greedy Q-learning; a past policy's is one episode
+    # of pi-reuse with epsilon = 1 - psi_h.
+    omega = acting(kernels.GREEDY, eps=1.0)
+    past = acting(kernels.EGREEDY, psi=reuse.psi, nu=reuse.nu, eps_from_psi=True)
     with threads(n_threads):
-        kernels.prq_runs(seeds, goals, d.wall, starts, libraries, lib_sizes,
-                         prq_params.tau0, prq_params.dtau, K, q.horizon, reuse.psi, reuse.nu,
-                         q.alpha, q.gamma, gain_shift, wall_rule, choice, float(rule_c),
-                         w_window, Q, gains, steps, chosen, W, U, W_trace, P_trace)
+        in_parallel(kernels.prq_runs, runs_, world(d, readings), learning(q, readings), prq_,
+                    omega, past)
     extra = {"chosen": chosen, "W_final": W, "U_final": U, "lib_sizes": lib_sizes}
     if trace:
         extra.update(W_trace=W_trace, P_trace=P_trace)

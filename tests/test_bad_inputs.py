@@ -333,8 +333,7 @@ def test_the_stable_softmax_is_exp_over_its_sum_for_normal_temperatures():
     rng = np.random.default_rng(0)
     for tau in (0.0, 0.05, 1.0, 37.5, 1e4):
         W = rng.random(5)
-        out = np.empty(5)
-        kernels.softmax(W, 5, tau, out)
+        out = kernels.probabilities(W, tau)
         e = [math.exp(tau * (w - W.max())) for w in W]  # libm's exp, summed in order, as before
         total = 0.0
         for x in e:

@@ -15,7 +15,7 @@ import pytest
 from prlib import kernels
 from prlib.config import ExplorationParams, QParams
 from prlib.domain import OFFICE, Domain, Task, task
-from prlib.exploration import STRATEGY_NAMES, Strategy, learn, q_learning, strategy, threads
+from prlib.exploration import STRATEGY_NAMES, Strategy, acting, learn, q_learning, strategy, threads
 from prlib.results import run_seeds
 
 N, E, S, W = 0, 1, 2, 3
@@ -40,9 +40,11 @@ def frequencies(q, rule, eps=0.0, tau=0.0, n=20_000, seed=3):
 
 def run_episode(d, goal, Q, H=100, past=None, psi=0.0, nu=1.0, rule=kernels.RANDOM, eps=0.0,
                 tau=0.0, alpha=0.05, gamma=0.95, r=None):
-    past = np.zeros(d.n_states, np.int8) if past is None else past
-    return kernels.episode(d.wall, d.free_states, d.state(goal), Q, past, psi, nu, rule, eps,
-                           tau, False, H, alpha, gamma, 0, kernels.PATH, rng() if r is None else r)
+    past = np.zeros(0, np.int8) if past is None else past
+    return kernels.episode(kernels.World(d.wall, d.free_states, kernels.PATH),
+                           kernels.Learning(H, alpha, gamma, 0),
+                           acting(rule, eps, tau, psi, nu), Q, d.state(goal), past,
+                           rng() if r is None else r)
 
 
 # Two free cells: the start (1, 1) and the goal (2, 1), one step East; all else wall.

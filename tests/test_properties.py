@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from prlib import kernels
 from prlib.domain import MOVES, Domain  # MOVES: (dx, dy) of N, E, S, W, row 0 on top
+from prlib.exploration import acting
 
 SETTINGS = settings(max_examples=80, deadline=None,  # numba compiles on the first call
                     suppress_health_check=[HealthCheck.too_slow])
@@ -126,9 +127,9 @@ def test_episodes_end_by_H_and_only_touch_free_states(text, seed, goal_pick, pol
     Q = np.zeros((S, A))
     rng = _rng(seed)
     for _ in range(n_episodes):
-        g, n = kernels.episode(d.wall, free, goal, Q, past, float(psi), float(nu), int(rule),
-                               float(eps), float(tau), bool(eps_from_psi), int(H),
-                               float(alpha), float(gamma), 0, kernels.PATH, rng)
+        g, n = kernels.episode(kernels.World(d.wall, free, kernels.PATH),
+                               kernels.Learning(int(H), float(alpha), float(gamma), 0),
+                               acting(rule, eps, tau, psi, nu, eps_from_psi), Q, goal, past, rng)
         assert 1 <= n <= H
         # the gain is gamma**(n-1) if the n-th action reached the goal, else 0;
         # only reaching the goal ends an episode before H  (1-ulp slack: numba's pow)

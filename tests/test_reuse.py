@@ -360,32 +360,37 @@ def test_prq_reuse_episodes_use_epsilon_1_minus_psi_h(psi, nu, H, past):
 
 
 # ------------------------------------------------------------------ Eq. 4's arg max reading
+def choose(choice, W, tau, rng):
+    """Eq. 4's choice (SAMPLE or ARGMAX) with tau from the gains W."""
+    return kernels.choose_rule(W, np.zeros_like(W), choice, 0.0, 0, tau, rng)
+
+
 def test_argmax_choice_ties_are_uniform_and_a_unique_max_always_wins():
-    """kernels.choose with ARGMAX: with W = (0.1, 0.3, 0.3, 0.2, 0.3) the softmax's largest
+    """kernels.choose_rule with ARGMAX (Eq. 4's arg max): with W = (0.1, 0.3, 0.3, 0.2, 0.3) the softmax's largest
     entries are the three 0.3's, each taken w.p. 1/3 (binomial, 5 sigma), never another;
     a unique largest W is always taken, whatever tau > 0."""
     rng = np.array([12345], np.uint64)
     Wt = np.array([0.1, 0.3, 0.3, 0.2, 0.3])
     n = 30000
-    picks = np.array([kernels.choose(Wt, kernels.ARGMAX, 2.0, rng) for _ in range(n)])
+    picks = np.array([choose(kernels.ARGMAX, Wt, 2.0, rng) for _ in range(n)])
     counts = np.bincount(picks, minlength=5)
     assert counts[0] == counts[3] == 0
     assert all(within_binomial(counts[j], n, 1 / 3) for j in (1, 2, 4)), counts
     for tau in (1e-6, 0.05, 3.0, 100.0):
-        assert all(kernels.choose(np.array([0.2, 0.1, 0.25, 0.0]), kernels.ARGMAX, tau, rng) == 2
+        assert all(choose(kernels.ARGMAX, np.array([0.2, 0.1, 0.25, 0.0]), tau, rng) == 2
                    for _ in range(200))
     # tau = 0: every P equal, a tie of all: uniform over the four
-    zero = np.bincount([kernels.choose(np.array([0.2, 0.1, 0.25, 0.0]), kernels.ARGMAX, 0.0, rng)
+    zero = np.bincount([choose(kernels.ARGMAX, np.array([0.2, 0.1, 0.25, 0.0]), 0.0, rng)
                         for _ in range(n)], minlength=4)
     assert all(within_binomial(c, n, 1 / 4) for c in zero), zero
 
 
 def test_sample_choice_draws_from_the_softmax():
-    """kernels.choose with SAMPLE draws j w.p. exp(tau W_j) / sum_p exp(tau W_p) (5 sigma)."""
+    """kernels.choose_rule with SAMPLE draws j w.p. exp(tau W_j) / sum_p exp(tau W_p) (5 sigma)."""
     rng = np.array([777], np.uint64)
     Wt, tau, n = np.array([0.0, 0.5, 1.0]), 2.0, 40000
     p = np.exp(tau * Wt) / np.exp(tau * Wt).sum()
-    counts = np.bincount([kernels.choose(Wt, kernels.SAMPLE, tau, rng) for _ in range(n)], minlength=3)
+    counts = np.bincount([choose(kernels.SAMPLE, Wt, tau, rng) for _ in range(n)], minlength=3)
     assert all(within_binomial(counts[j], n, p[j]) for j in range(3)), counts
 
 
