@@ -5,7 +5,8 @@
 # cluster), `make readings-100` (its best-fit and most-claims sets at 100 runs), `make premises` (C14, C15
 # on other maps and K, committed to figures/premises/; `make premises-long`: the office
 # at K = 50 000), `make report` (static HTML
-# of the executed notebooks and the API reference), `make smoke`, `make bench`,
+# of the executed notebooks and the API reference), `make smoke`, `make bench`, `make profile`
+# (where make reproduce's time goes, from a fresh clone and a warm one: docs/performance.md),
 # `make parameters` (regenerate every notebook's parameters cell from prlib.config).
 PY      ?= python3
 VENV    := .venv
@@ -13,7 +14,7 @@ BIN     := $(VENV)/bin
 PARAMS  ?= paper
 export PYTHONHASHSEED := 0
 
-.PHONY: reproduce beyond-structure readings readings-100 factorial premises premises-long heldout report smoke test bench venv clean-cache parameters
+.PHONY: reproduce beyond-structure readings readings-100 factorial premises premises-long heldout report smoke test bench profile venv clean-cache parameters
 
 $(BIN)/.installed: requirements.txt pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -68,6 +69,9 @@ parameters: venv
 
 bench: venv
 	$(BIN)/python benchmarks/bench_reference.py
+
+profile: venv
+	$(BIN)/python benchmarks/profile_reproduce.py
 
 clean-cache:
 	rm -rf cache

@@ -372,9 +372,10 @@ def plpr_sequence(goals, deltas, runs, seed: int = 0, domain: Domain = OFFICE, q
             raise ValueError(f"runs: the number of executions, or their orders (executions x {nt}), "
                              f"each a permutation of the {nt} task indices; got shape {order.shape}")
     ne, nd = order.shape[0], len(deltas)
-    # Executions outer, deltas inner: numba splits the runs of a kernel call into one
-    # contiguous block per thread, and a block holding all the large (delta = 1)
-    # libraries would leave the other core idle.  (A run's order in a call changes nothing.)
+    # Executions outer, deltas inner: the threads take the runs of a kernel call in
+    # contiguous blocks (prlib.exploration.in_parallel), and the slow runs (the large
+    # libraries of delta = 1) spread over the blocks keep the threads evenly busy.  (A run's
+    # order in a call changes nothing.)
     seq = [(d, e) for e in range(ne) for d in range(nd)]
     learn_seeds = {(d, e): seeds(f"delta-{deltas[d]:g}/execution-{e}", nt) for d, e in seq}
     eval_seeds = {(d, e): seeds(f"delta-{deltas[d]:g}/execution-{e}/evaluation", nt) for d, e in seq}
