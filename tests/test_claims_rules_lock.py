@@ -60,6 +60,7 @@ def test_every_changed_rule_has_its_entry(cid):
 
 
 def test_the_hash_sees_a_threshold_and_the_text():
+    rule_hashes()  # imports the section modules, which register their rules
     fn = RULES["C2"]
     h = rule_hash(fn)
     old = dict(fn.constants)
@@ -68,11 +69,13 @@ def test_the_hash_sees_a_threshold_and_the_text():
         assert rule_hash(fn) != h
     finally:
         fn.constants = old
-    doc = fn.__doc__
+    from prlib.paper.claims.table import TABLE
+
+    doc = TABLE["C2"]["rule"]
     try:
-        fn.__doc__ = doc + " "  # whitespace at the end is not the rule
+        TABLE["C2"]["rule"] = doc + " "  # whitespace at the end is not the rule
         assert rule_hash(fn) == h
-        fn.__doc__ = doc.replace("0.12", "0.13")
+        TABLE["C2"]["rule"] = doc.replace("0.12", "0.13")
         assert rule_hash(fn) != h
     finally:
-        fn.__doc__ = doc
+        TABLE["C2"]["rule"] = doc

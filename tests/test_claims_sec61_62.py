@@ -2,6 +2,8 @@
 hand-made results: every part passing, each part failing alone, and the reading
 logic (the run's own reading first, the other W_Omega beside it).  Expected
 values are derived here from the rules' words, never from the code's output."""
+import json
+
 import numpy as np
 import pytest
 
@@ -159,26 +161,28 @@ def test_c6_a_mean_on_the_threshold_is_inconclusive():
     assert rec["measured"]["L2"]["early"]["mean"] == pytest.approx(0.105)
 
 
-@pytest.mark.parametrize("l1, verdict, like, no_harm", [
+@pytest.mark.parametrize("l1, verdict, like, not_worse", [
     ([0.111, 0.112, 0.110, 0.113], "reproduced", True, True),                     # within the margin
     ([0.30, 0.31, 0.29, 0.30], "reproduced under another reading", False, True),  # far above
     ([0.01, 0.02, 0.00, 0.01], "not reproduced", False, False),                 # far below
 ])
-def test_c7_two_readings_of_like(l1, verdict, like, no_harm):
+def test_c7_two_readings_of_like(l1, verdict, like, not_worse):
     g1 = [0.111, 0.112, 0.110, 0.112]
     res = prq_runs()
     res.gains[0] = np.repeat(np.array(l1)[:, None], K, axis=1)
     rec = sec62.c7(res, scratch(g1))
     assert rec["measured"]["diff"] == pytest.approx(np.mean(l1) - np.mean(g1), abs=1e-4)
     assert rec["verdict"] == verdict
-    assert rec["readings"] == {"like (TOST)": like, "no harm (non-inferiority)": no_harm}
+    assert rec["readings"] == {"like (TOST)": like, "not worse (non-inferiority)": not_worse}
+    assert [p["part"] for p in rec["parts"]] == ["not worse than scratch", "like 1-greedy"]
+    assert "no harm" not in json.dumps({k: v for k, v in rec.items() if k != "_data"}, default=str)  # the paper's words (Sec. 7), not a gloss
     if verdict == "reproduced under another reading":
         assert rec["reading"]["kind"] == "a looser rule for the claim's words"
 
 
 def test_c7_like_is_equivalence_within_the_margin_not_two_standard_errors():
     """L1 = 1-greedy + 0.02 with a tiny spread: far beyond 2 SE (the old rule failed it), but
-    shown inside ±0.03: like.  + 0.04: shown outside, only "no harm"."""
+    shown inside ±0.03: like.  + 0.04: shown outside, only "not worse"."""
     g1 = np.array([0.100, 0.101, 0.100, 0.101])
     for d, like in ((0.02, True), (0.04, False)):
         res = prq_runs()

@@ -115,15 +115,14 @@ def test_the_curve_reading_changes_only_how_a_window_is_read():
     from prlib.paper.claims import rules
 
     rows = np.arange(20.0).reshape(2, 10)
-    assert np.array_equal(rules.run_means(rows, 6, 8), rows[:, 6:8].mean(axis=1))
-    with rules.measuring(curve="running", runs=True):
-        assert np.array_equal(rules.run_means(rows, 6, 8), rows[:, :8].mean(axis=1))
-        assert rules.mean_se([1.0, 3.0])["runs"] == [1.0, 3.0]
-    assert "runs" not in rules.mean_se([1.0, 3.0])  # outside: as the notebooks measure
-    assert np.array_equal(rules.run_means(rows, 6, 8), rows[:, 6:8].mean(axis=1))
+    # window: columns 6, 7 -> row 0: (6 + 7) / 2 = 6.5; running: columns 0..7 -> 3.5
+    assert rules.run_means(rows, 6, 8).tolist() == [6.5, 16.5]
+    assert rules.run_means(rows, 6, 8, "running").tolist() == [3.5, 13.5]
+    assert rules.mean_se([1.0, 3.0], runs=True)["runs"] == [1.0, 3.0]
+    assert "runs" not in rules.mean_se([1.0, 3.0])  # as the notebooks measure
+    assert not hasattr(rules, "_MEASURE") and not hasattr(rules, "measuring")  # no module state
     with pytest.raises(ValueError, match="curve: must be one of window, running"):
-        with rules.measuring(curve="cumulative"):
-            pass
+        rules.run_means(rows, 6, 8, "cumulative")
 
 
 def _entry(name, changes, holds, numbers):

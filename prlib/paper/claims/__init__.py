@@ -21,6 +21,7 @@ import numpy as np
 from ..paths import figures_dir
 from ...results import save_json
 from ...tables import frame  # noqa: F401  (the claims modules show their tables through it)
+from .table import FINDINGS_TABLE, TABLE
 
 #: The verdicts (docs/claims.md defines each).  The first five follow from a claim's parts
 #: (:func:`prlib.paper.claims.rules.judge`); "premises not met": a theorem whose premises do not hold
@@ -28,48 +29,12 @@ from ...tables import frame  # noqa: F401  (the claims modules show their tables
 VERDICTS = ("reproduced", "partially reproduced", "not reproduced", "inconclusive",
             "reproduced under another reading", "premises not met", "finding")
 
-#: id -> (section, figure, the paper's words, the paper's value in short).
-CLAIMS = {
-    "C1": ("Sec. 6", "Fig. 2", "Acting randomly, the average gain stays almost 0.", "≈ 0"),
-    "C2": ("Sec. 6", "Fig. 2", "Fully greedy (1-greedy) rises slowly, to almost 0.1.", "≈ 0.1"),
-    "C3": ("Sec. 6", "Fig. 2", "Boltzmann offers no significant improvement (over 1-greedy).",
-           "Boltzmann ≈ 1-greedy"),
-    "C4": ("Sec. 6", "Fig. 2", "ε-greedy gives the highest average gain at the end of learning.",
-           "ε-greedy highest"),
-    "C5": ("Sec. 6.1", "Fig. 3", "With H = 100, ψ = 1, υ = 0.95 the past policy dominates the first "
-           "steps of an episode, and only the new policy is exploited in the last ones.",
-           "past policy first, new policy last"),
-    "C6": ("Sec. 6.2", "Fig. 4", "With a very similar policy in the library (L2 with Π₁, L3 with Π₅), "
-           "the average gain exceeds 0.1 within 500 episodes and 0.25 at the end.",
-           "> 0.1 by episode 500, > 0.25 at the end"),
-    "C7": ("Sec. 6.2", "Fig. 4", "With no similar policy (L1 = {Π₂, Π₃, Π₄}) the curve is like "
-           "learning from scratch with 1-greedy: reuse does no harm.", "L1 ≈ 1-greedy"),
-    "C8": ("Sec. 6.2", "Fig. 5", "Reusing L3: W₂, W₃, W₄ settle below 0.05 while W₅ rises to about "
-           "0.15; W_Ω passes 0.3 by episode 500.", "W₂₋₄ < 0.05, W₅ ≈ 0.15, W_Ω(500) > 0.3"),
-    "C9": ("Sec. 6.2", "Fig. 5", "P(Πᵢ) all start at 0.2; P(Π₅) grows, the other past policies go "
-           "to 0; P(Π_Ω) is the largest after about 400 episodes and then reaches 1.",
-           "P(Π_Ω) largest after ≈ 400, then 1"),
-    "C10": ("Sec. 6.3", "Fig. 7", "δ = 0 keeps one policy; δ = 0.25 keeps about 14 core-policies "
-            "(the domain has 15 rooms); the library grows with δ; δ = 1 keeps almost all 50.",
-            "1, ≈ 14, growing, ≈ 50"),
-    "C11": ("Sec. 6.3", "Fig. 8", "With δ = 0.25, most rooms hold one and only one core-policy.",
-            "most of 15 rooms: one"),
-    "C12": ("Sec. 6.3", "Fig. 9a", "For δ ∈ {0.25, 0.5, 0.75, 1} the average gain rises above 0.2, "
-            "with no significant differences among them; δ = 0 stays around 0.16.",
-            "δ ≥ 0.25: > 0.2 alike; δ = 0: ≈ 0.16"),
-    "C13": ("Sec. 6.3", "Fig. 9b", "Learning the 50 tasks from scratch, every strategy stabilises "
-            "around 0.12: PLPR nearly doubles it, and even δ = 0 beats it.",
-            "scratch ≈ 0.12; PLPR ≈ 2×"),
-    "C14": ("Sec. 5.2", "Thm. 1–2", "PLPR builds a δ-Basis-Library when PRQ-Learning is properly "
-            "executed and the reuse distance is symmetric (check each condition, and the result, "
-            "empirically).", "a δ-Basis-Library"),
-    "C15": ("Sec. 5.2", "Thm. 3", "Reusing a δ-Basis-Library, the gain on a new task is above "
-            "η δ W*_Ω.", "W_Ω > η δ W*_Ω"),
-}
+#: id -> (section, figure, the claim in one line, the paper's value), from the claims' table
+#: (:mod:`prlib.paper.claims.table`, where each claim is defined once).
+CLAIMS = {cid: (e["section"], e["figure"], e["statement"], e["paper"]) for cid, e in TABLE.items()}
 
-#: Findings of ours beyond the paper (id -> (section, figure, statement)), registered by
-#: :mod:`prlib.paper.claims.beyond`.
-FINDINGS: dict = {}
+#: Findings of ours beyond the paper (id -> (section, figure, statement)), from the table.
+FINDINGS = {fid: (e["section"], e["figure"], e["statement"]) for fid, e in FINDINGS_TABLE.items()}
 
 #: The paper's number of repetitions (Sec. 6, 6.3: "executed 10 times").
 PAPER_RUNS = 10

@@ -19,30 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import FINDINGS, claim
+from . import claim
 from .rules import Z, mean_se, welch_diff
-
-FINDINGS.update({
-    "B1": ("beyond the paper", "Fig. B1a",
-           "GPI's evaluation of a library policy on a new task (its successor representation "
-           "on the cell-level model, no episode of the task) against Monte Carlo in the engine."),
-    "B2": ("beyond the paper", "Fig. B1b",
-           "GPI zero-shot on new tasks: following GPI's policy with no learning, against the best "
-           "single library policy (the GPI theorem) and the model's optimal policy."),
-    "B3": ("beyond the paper", "Fig. B2",
-           "The first 100 episodes on a new task: GPI-guided learning (GPI's Q as the initial Q) "
-           "against PRQ-Learning and ε-greedy from scratch, with PLPR's libraries at δ = 0.25 "
-           "and δ = 1."),
-    "B4": ("beyond the paper", "Fig. B2",
-           "The end of learning (the last K/10 episodes) on a new task: GPI-guided learning "
-           "against PRQ-Learning and ε-greedy from scratch, per library."),
-    "B5": ("beyond the paper", "Figs. B1b, B2",
-           "The larger library (δ = 1 against δ = 0.25): what it does to GPI and to "
-           "PRQ-Learning."),
-    "B6": ("beyond the paper", "Fig. B2",
-           "The other GPI-guided choice, GPI's policy as π-reuse's past policy from Q = 0, "
-           "against GPI's Q as the initial Q."),
-})
 
 #: MC gain bins of the model-error table (B1).
 ERROR_BINS = (0.0, 0.02, 0.1, 0.2, 1.0)

@@ -56,27 +56,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import FINDINGS, claim
+from . import claim
 from .beyond import direction, paired
 from ..experiments.sec62_prq import LIBRARIES
 from .rules import Z, mean_se
-
-FINDINGS.update({
-    "B7": ("beyond the paper", "Fig. B3",
-           "PLPR's structure, scored: every task assigned to the core-policy of largest reuse gain, "
-           "against the rooms (adjusted Rand index, ARI), per map and δ, beside chance (the same "
-           "library sizes, random assignments); and the core-policies per room at δ = 0.25 on the "
-           "office, the four rooms, the 2 × 2 office and the open map."),
-    "B8": ("beyond the paper", "Fig. B4",
-           "Eq. 4 (both eq4 readings) against UCB1, Thompson sampling and decaying ε-greedy "
-           "(the ε_n-greedy of Auer, Cesa-Bianchi & Fischer 2002) choosing the policy in "
-           "PRQ-Learning: gain per episode, regret against always reusing the best library policy, "
-           "lock-outs of the new policy over 100 runs, on Fig. 4's libraries and PLPR's sequence "
-           "(there, against the library each rule's run held when a task arrived)."),
-    "B9": ("beyond the paper", "Fig. B5",
-           "PLPR's time and memory against map cells and number of tasks (fits), and what a "
-           "10× larger map would cost."),
-})
 
 #: The delta of "about one core-policy per room" (Fig. 8's).
 ROOM_DELTA = 0.25

@@ -93,7 +93,9 @@ def rule_spec(fn) -> dict:
     """What a rule is, as data: its text, its thresholds and margins, the tests' level."""
     from .rules import ALPHA
 
-    return {"claim": fn.cid, "rule": (inspect.getdoc(fn) or "").strip(),
+    from .table import TABLE
+
+    return {"claim": fn.cid, "rule": TABLE[fn.cid]["rule"].strip(),
             "constants": {k: _plain(v) for k, v in sorted(fn.constants.items())}, "alpha": ALPHA}
 
 

@@ -12,10 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import FINDINGS, claim, frame
-
-FINDINGS["R1"] = ("Sec. 6, 6.2, 6.3", "factorial", "Of every reading set of the full factorial, the "
-                  "paper's own point values lie closest to those of the reading set named here.")
+from . import claim, frame
 
 #: The key numbers of the factorial with the paper's value: (value or None, the paper's words).
 #: A value is given only where the paper states a point value ("almost", "about",

@@ -362,33 +362,19 @@ def model_reading(label: str) -> dict | None:
 
 
 # ------------------------------------------------------------------ statistics
-#: How the rules read a curve and what the key numbers keep (:func:`measuring`).
-_MEASURE = {"curve": "window", "runs": False}
+#: The readings of a learning curve (:class:`prlib.paper.config.Readings`' ``curve``).
+CURVES = ("window", "running")
 
 
-@contextmanager
-def measuring(curve: str = "window", runs: bool = False):
-    """Inside: every rule reads a learning curve under the ``curve`` reading
-    (:class:`prlib.paper.config.Readings`; "window" the mean of a window of episodes or tasks,
-    "running" Eq. 1's mean over every one up to the window's end), and :func:`mean_se`
-    keeps the per-run values (``runs``) for intervals over runs.  Outside: the default
-    reading, as the notebooks measure.  The full factorial judges each reading set inside."""
-    if curve not in ("window", "running"):
-        raise ValueError(f"curve: must be one of window, running, got {curve!r}")
-    old = dict(_MEASURE)
-    _MEASURE.update(curve=curve, runs=bool(runs))
-    try:
-        yield
-    finally:
-        _MEASURE.update(old)
-
-
-def run_means(rows, start: int, stop: int) -> np.ndarray:
+def run_means(rows, start: int, stop: int, curve: str = "window") -> np.ndarray:
     """Per-row (run or execution) mean over columns [start, stop), clipped to the rows'
-    length; under the ``running`` curve reading (:func:`measuring`) over [0, stop)."""
+    length; under the ``running`` curve reading over [0, stop) (Eq. 1's mean over every
+    episode or task up to the window's end)."""
+    if curve not in CURVES:
+        raise ValueError(f"curve: must be one of {', '.join(CURVES)}, got {curve!r}")
     rows = np.asarray(rows, dtype=float)
     K = rows.shape[1]
-    first = 0 if _MEASURE["curve"] == "running" else min(start, K - 1)
+    first = 0 if curve == "running" else min(start, K - 1)
     return rows[:, first:min(stop, K)].mean(axis=1)
 
 
@@ -398,12 +384,13 @@ def spread(x) -> dict:
     return {"mean": float(x.mean()), "std": float(x.std())}
 
 
-def mean_se(x) -> dict:
-    """Mean, standard error and count over runs (the readings matrix's numbers)."""
+def mean_se(x, runs: bool = False) -> dict:
+    """Mean, standard error and count over runs (the readings matrix's numbers); with
+    ``runs`` also the per-run values (the full factorial's intervals over runs)."""
     x = np.asarray(x, dtype=float).ravel()
     out = {"mean": float(x.mean()), "se": float(x.std(ddof=1) / np.sqrt(x.size)) if x.size > 1
            else float("nan"), "n": int(x.size)}
-    if _MEASURE["runs"]:
+    if runs:
         out["runs"] = x.tolist()
     return out
 
@@ -427,21 +414,26 @@ def window_stats(gains, start: int, stop: int) -> dict:
 
 
 # ------------------------------------------------------------------ the rules' registry
-#: claim id -> its public claim function (its docstring is the rule, ``.constants`` its
-#: thresholds and margins, ``.from_data`` the rule applied to the per-run values alone).
+#: claim id -> its public claim function (``.from_data`` the rule applied to the per-run
+#: values alone; the rule's words and constants are ``TABLE[cid]``, prlib.paper.claims.table).
 RULES: dict = {}
 
 
-def rule(cid: str, from_data, readings_of=None, **constants):
+def rule(cid: str, from_data, readings_of=None):
     """Register a claim function as ``cid``'s rule: ``from_data(data)`` applies it to the
     per-run values (``name -> array``, first axis the runs; a name starting with
     ``fixed:`` is not a per-run value), so that :mod:`prlib.paper.claims.stability` can apply it
-    to a subset of the runs; ``constants`` are the thresholds and margins its words fix
-    (they enter docs/rules.lock).  ``readings_of(data)`` gives the readings :func:`judge`
+    to a subset of the runs.  ``readings_of(data)`` gives the readings :func:`judge`
     takes (the parts under each), computed on a batch of subsets at once when the values
     carry a batch axis after the runs' (:mod:`prlib.paper.claims.stability`)."""
+    from .table import TABLE
+
+    if cid not in TABLE:
+        raise ValueError(f"cid: {cid!r} is not in the claims' table")
+
     def deco(fn):
-        fn.cid, fn.from_data, fn.readings_of, fn.constants = cid, from_data, readings_of, constants
+        fn.cid, fn.from_data, fn.readings_of = cid, from_data, readings_of
+        fn.constants = TABLE[cid]["constants"]
         RULES[cid] = fn
         return fn
     return deco

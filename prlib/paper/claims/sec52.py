@@ -26,17 +26,18 @@ from __future__ import annotations
 import numpy as np
 
 from . import claim, frame
+from .table import constant
 from .rules import exact, mean_se, rule
 
 #: Tolerance of the theorem checks: eta >= 0.95 and W_Pi >= 0.95 W* for "properly executed
 #: with confidence 1", at most 5 % one-way pairs for "symmetric", at least 95 % of the
 #: held-out runs for "the bound holds".
-THEORY_TOL = 0.05
+THEORY_TOL = constant("C14", "THEORY_TOL")
 #: Theorem 1 (iii), infinitely many tasks, is reported as the policies the library still
 #: gained over its last this many tasks.
-LAST = 10
+LAST = constant("C14", "LAST")
 #: A bound with eta below this is under half of delta W*: nearly free to pass (reported).
-WEAK_ETA = 0.5
+WEAK_ETA = constant("C15", "WEAK_ETA")
 
 
 def _d(delta) -> str:
@@ -191,31 +192,9 @@ def _c15(data) -> dict:
     return claim("C15", {}, verdict, "", parts=parts)
 
 
-@rule("C14", _c14, THEORY_TOL=THEORY_TOL, LAST=LAST)
+@rule("C14", _c14)
 def c14(th) -> dict:
-    """C14 (Theorems 1-2), PLPR builds a delta-Basis-Library.  At each delta:
-
-    * premise (i), PRQ-Learning "properly executed with confidence 1": in every
-      PRQ-Learning execution of PLPR (positions 1 .. of every execution), eta >= 0.95
-      and the learned policy's gain W_Pi >= 0.95 W* (Definition 10; an eta not
-      measurable fails);
-    * premise (ii), the reuse distance symmetric, in the form the proof uses (delta-
-      similarity is a symmetric relation): at most 5 % of the task pairs similar in at
-      least one direction are similar in one direction only, a direction counting as
-      similar, or as not similar, only beyond z standard errors of its reuse gain;
-    * (iii), infinitely many tasks, can never hold in a finite run: reported only, as
-      the policies added over the last 10 tasks;
-    * the result: every execution's final library is a delta-Basis-Library
-      (Definition 8 on the tasks and the held-out tasks, each library policy taken as
-      its task's optimal policy; violations beyond z standard errors).
-
-    If (i) and (ii) hold at some delta: "reproduced" if the result holds at every such
-    delta, else "not reproduced".  If they hold at no delta: "premises not met", the
-    evidence giving, at every delta, each premise's measured value beside its threshold
-    (share of properly executed executions, share of one-way pairs) and the result's
-    (share of executions whose library is a delta-Basis-Library).  Theorem 2's level
-    2 eta delta (eta the minimum over executions, or their median) is reported only.
-    """
+    """C14: its rule is ``TABLE["C14"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     t1 = theorem1(th)
     data = _data(th)
     verdict, claim_parts, tested_k = _theorem_parts(data, "C14")
@@ -259,25 +238,9 @@ def c14(th) -> dict:
                  data=data, runs=len(data[f"basis:{_d(th.deltas[0])}"]))
 
 
-@rule("C15", _c15, THEORY_TOL=THEORY_TOL, WEAK_ETA=WEAK_ETA)
+@rule("C15", _c15)
 def c15(th) -> dict:
-    """C15 (Theorem 3, Eq. 8), W_Omega > eta delta W*_Omega on a new task.  On each held-out
-    task PRQ-Learning reuses every execution's final library; W_Omega is the average gain of
-    its K episodes and eta that run's own Eq. 7 confidence (a run whose eta is not
-    measurable fails).  At each delta:
-
-    * the premise: the libraries reused are delta-Basis-Libraries, in every execution
-      (C14's result), and every held-out run is properly executed with its own confidence
-      eta (Definition 10: eta enters the bound, and the learned policy must be optimal:
-      W_Pi >= 0.95 W*, as in C14);
-    * the bound holds if W_Omega > eta delta W* in at least 95 % of the held-out runs.
-
-    If the premise holds at some delta: "reproduced" if the bound holds at every such
-    delta, else "not reproduced".  If it holds at no delta: "premises not met", the
-    evidence saying at which deltas Eq. 8 held anyway and at which it failed.  Reported
-    only: the strongest form, eta = 1 (W_Omega > delta W*), and the share of runs with
-    eta < 0.5, whose bound is under half of delta W* and nearly free to pass.
-    """
+    """C15: its rule is ``TABLE["C15"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     t3 = theorem3(th)
     data = _data(th)
     verdict, claim_parts, tested_k = _theorem_parts(data, "C15")
@@ -316,16 +279,16 @@ def check(th) -> list[dict]:
     return [c14(th), c15(th)]
 
 
-def numbers(th) -> dict:
+def numbers(th, per_run: bool = False) -> dict:
     """The key numbers of the readings matrix, per delta: ``thm1_eta_<d>`` (eta of the
     PRQ-Learning executions, those measurable), ``thm1_proper_<d>`` (share properly
     executed), ``thm3_eq8_<d>`` (share of held-out runs with W_Omega > eta delta W*)."""
     out = {}
     for d, delta in enumerate(th.deltas):
         eta = np.asarray(th.eta[d], dtype=float)
-        out[f"thm1_eta_{_d(delta)}"] = mean_se(eta[np.isfinite(eta)])
-        out[f"thm1_proper_{_d(delta)}"] = mean_se(proper(th, d).astype(float))
-        out[f"thm3_eq8_{_d(delta)}"] = mean_se(np.asarray(th.holds[d], dtype=float))
+        out[f"thm1_eta_{_d(delta)}"] = mean_se(eta[np.isfinite(eta)], per_run)
+        out[f"thm1_proper_{_d(delta)}"] = mean_se(proper(th, d).astype(float), per_run)
+        out[f"thm3_eq8_{_d(delta)}"] = mean_se(np.asarray(th.holds[d], dtype=float), per_run)
     return out
 
 

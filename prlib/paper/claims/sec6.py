@@ -13,19 +13,21 @@ import numpy as np
 
 from . import judged
 from ...results import end_window
+from .table import constant
 from .rules import (EQ_MARGIN, above, all_of, band, equivalent, exact, greater, judge, mean_ci, mean_se,
                     not_above, rule, run_means)
 
 #: C1: random's gain "almost 0".
-C1_MAX = 0.03
+C1_MAX = constant("C1", "C1_MAX")
 #: C2: "achieving values of almost 0.1".
-C2_BAND = (0.07, 0.12)
+C2_BAND = constant("C2", "C2_BAND")
 
 
-def _windows(gains: np.ndarray):
+def _windows(gains: np.ndarray, curve: str = "window"):
+    """Each run's end, start and whole-run mean gain (``curve``: how a window is read)."""
     K = gains.shape[1]
     a, b = end_window(K)
-    return run_means(gains, a, b), run_means(gains, 0, b - a), gains.mean(axis=1)
+    return run_means(gains, a, b, curve), run_means(gains, 0, b - a, curve), gains.mean(axis=1)
 
 
 def _iv(x) -> str:
@@ -49,11 +51,10 @@ def _c1(data) -> dict:
                   ours=_iv(end), data=data, runs=len(end))
 
 
-@rule("C1", _c1, _c1_readings, C1_MAX=C1_MAX)
-def c1(res) -> dict:
-    """C1 "almost 0": random's mean gain over the whole run and over the end are each
-    below 0.03 (one-sided t-tests at 5 %; shown above 0.03 fails, else inconclusive)."""
-    end, _, whole = _windows(res.of("random"))
+@rule("C1", _c1, _c1_readings)
+def c1(res, curve: str = "window") -> dict:
+    """C1: its rule is ``TABLE["C1"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+    end, _, whole = _windows(res.of("random"), curve)
     return _c1({"whole": whole, "end": end})
 
 
@@ -75,12 +76,10 @@ def _c2(data) -> dict:
                   ours=_iv(end), data=data, runs=len(end))
 
 
-@rule("C2", _c2, _c2_readings, C2_BAND=C2_BAND)
-def c2(res) -> dict:
-    """C2 "slow increment, achieving values of almost 0.1": (a) the 95 % interval of
-    1-greedy's end mean lies in [0.07, 0.12] (outside it fails, across an edge is
-    inconclusive); (b) the end mean is above the start mean (one-sided Welch t-test)."""
-    end, start, _ = _windows(res.of("1-greedy"))
+@rule("C2", _c2, _c2_readings)
+def c2(res, curve: str = "window") -> dict:
+    """C2: its rule is ``TABLE["C2"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+    end, start, _ = _windows(res.of("1-greedy"), curve)
     return _c2({"end": end, "start": start})
 
 
@@ -112,15 +111,11 @@ def _c3(data) -> dict:
                   data=data, runs=len(b_end))
 
 
-@rule("C3", _c3, _c3_readings, EQ_MARGIN=EQ_MARGIN)
-def c3(res) -> dict:
-    """C3 "does not offer significant improvements" (Fig. 2 draws Boltzmann on 1-greedy's
-    curve): Boltzmann − 1-greedy lies within ±0.03 (:data:`~prlib.claims.rules.EQ_MARGIN`)
-    at the end and over the whole run, each by two one-sided Welch tests (TOST, 5 %).  A
-    looser rule for the words, "no improvement" alone: Boltzmann − 1-greedy is below +0.03
-    (one-sided Welch test), at the end and over the whole run."""
-    b_end, _, b_all = _windows(res.of("boltzmann"))
-    g_end, _, g_all = _windows(res.of("1-greedy"))
+@rule("C3", _c3, _c3_readings)
+def c3(res, curve: str = "window") -> dict:
+    """C3: its rule is ``TABLE["C3"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+    b_end, _, b_all = _windows(res.of("boltzmann"), curve)
+    g_end, _, g_all = _windows(res.of("1-greedy"), curve)
     return _c3({"b_end": b_end, "g_end": g_end, "b_all": b_all, "g_all": g_all})
 
 
@@ -149,24 +144,24 @@ def _c4(data) -> dict:
 
 
 @rule("C4", _c4, _c4_readings)
-def c4(res) -> dict:
-    """C4 "the highest average gain at the end of the learning": epsilon-greedy's end mean
-    is above each other strategy's (one-sided Welch t-tests at 5 %, each must hold).  A
-    looser rule for the words, "highest" as the point estimate only, drops the tests."""
-    return _c4({f"end:{s}": _windows(res.of(s))[0] for s in res.strategies})
+def c4(res, curve: str = "window") -> dict:
+    """C4: its rule is ``TABLE["C4"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+    return _c4({f"end:{s}": _windows(res.of(s), curve)[0] for s in res.strategies})
 
 
-def check(res) -> list[dict]:
-    """C1-C4 from :func:`prlib.paper.experiments.sec6_baselines.fig2`'s result."""
+def check(res, curve: str = "window") -> list[dict]:
+    """C1-C4 from :func:`prlib.paper.experiments.sec6_baselines.fig2`'s result, its curves
+    read under ``curve`` (a reading of :class:`prlib.paper.config.Readings`)."""
     if res.gains.shape[1] < 2:
         raise ValueError("res: the verdicts need at least 2 runs per strategy")
-    return [c1(res), c2(res), c3(res), c4(res)]
+    return [c1(res, curve), c2(res, curve), c3(res, curve), c4(res, curve)]
 
 
-def numbers(res) -> dict:
-    """The key numbers of the readings matrix: ``fig2_end_<strategy>`` (last K / 10 episodes)."""
+def numbers(res, curve: str = "window", per_run: bool = False) -> dict:
+    """The key numbers of the readings matrix: ``fig2_end_<strategy>`` (last K / 10 episodes;
+    ``per_run``: with the per-run values)."""
     name = {"random": "random", "1-greedy": "greedy", "egreedy": "egreedy", "boltzmann": "boltzmann"}
-    return {f"fig2_end_{name[s]}": mean_se(_windows(res.of(s))[0]) for s in res.strategies}
+    return {f"fig2_end_{name[s]}": mean_se(_windows(res.of(s), curve)[0], per_run) for s in res.strategies}
 
 
 def table(res):

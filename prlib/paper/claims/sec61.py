@@ -12,14 +12,15 @@ from __future__ import annotations
 import numpy as np
 
 from . import frame, judged
+from .table import constant
 from .rules import exact, judge, mean_se, rule
 
 #: Steps that make "the initial steps" and "the final steps" of an episode (of H = 100).
-C5_STEPS = 10
+C5_STEPS = constant("C5", "C5_STEPS")
 #: Binomial z beyond which a measured action frequency disagrees with the formula.
-C5_Z = 5.0
+C5_Z = constant("C5", "C5_Z")
 #: "Only the new policy is exploited": its share at each of the last steps.
-C5_ONLY_NEW = 0.95
+C5_ONLY_NEW = constant("C5", "C5_ONLY_NEW")
 
 
 def _z(res) -> np.ndarray:
@@ -51,16 +52,9 @@ def _c5(data) -> dict:
                   ours=f"past ≥ {first.min():.2f} first, new ≥ {last.min():.2f} last", data=data)
 
 
-@rule("C5", _c5, C5_STEPS=C5_STEPS, C5_Z=C5_Z, C5_ONLY_NEW=C5_ONLY_NEW)
+@rule("C5", _c5)
 def c5(res) -> dict:
-    """C5 "in the initial steps of each episode, the past policy is exploited … in the final
-    steps of the episode, only the new policy is exploited", in three parts:
-    (a) the kernel is the formula: every measured action frequency at every step lies within
-    5 binomial standard deviations of the probability Eq. 2 with epsilon = 1 - psi_h gives
-    it; (b) the measured past-policy share is above 1/2 (more than the new policy and random
-    together) at each of the first 10 steps; (c) the measured new-policy share is at least
-    0.95 at each of the last 10 steps.  Each part is exact (a measurement of many one-step
-    episodes, not a mean over runs): it holds or fails."""
+    """C5: its rule is ``TABLE["C5"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     z = _z(res)
     k = min(C5_STEPS, res.counts.shape[0])
     return _c5({"fixed:max_z": np.float64(z.max()), "fixed:past_first": res.past[:k],
@@ -82,12 +76,12 @@ def _share(res, h: int, action: int) -> np.ndarray:
     return np.repeat([1.0, -0.5, 0.0], [c[action], c[2] + c[3], res.runs - c[action] - c[2] - c[3]])
 
 
-def numbers(res) -> dict:
+def numbers(res, per_run: bool = False) -> dict:
     """The key numbers of the readings matrix: the past policy's share at step 10
     (``fig3_past_step10``) and the new policy's at the last step (``fig3_new_last``)."""
     H = res.counts.shape[0]
-    return {"fig3_past_step10": mean_se(_share(res, min(C5_STEPS, H) - 1, 0)),
-            "fig3_new_last": mean_se(_share(res, H - 1, 1))}
+    return {"fig3_past_step10": mean_se(_share(res, min(C5_STEPS, H) - 1, 0), per_run),
+            "fig3_new_last": mean_se(_share(res, H - 1, 1), per_run)}
 
 
 def table(res, steps=(1, 5, 10, 20, 40, 60, 100)):

@@ -19,22 +19,23 @@ import numpy as np
 
 from . import frame, judged
 from ...results import end_window
+from .table import constant
 from .rules import (EQ_MARGIN, above, band, equivalent, exact, flatten, judge, labelled, mean_ci, mean_se,
                     median_band, model_reading, not_below, rule, run_means, spread)
 
 #: "Greater than 0.1 in only 500 iterations": the mean gain of episodes 401-500.
-FIG4_EARLY = (400, 500)
+FIG4_EARLY = constant("C6", "FIG4_EARLY")
 #: C6's thresholds: > 0.1 by episode 500, > 0.25 at the end.
-C6_EARLY, C6_END = 0.1, 0.25
+C6_EARLY, C6_END = constant("C6", "C6_EARLY"), constant("C6", "C6_END")
 #: C8: the episodes after which the past policies' W have "stabilized" ("after a few episodes").
-C8_SETTLED = 100
+C8_SETTLED = constant("C8", "C8_SETTLED")
 #: C8: W₂, W₃, W₄ "below 0.05"; W₅ "up to 0.15" read as [0.10, 0.20]; W_Omega "higher than 0.3
 #: by iteration 500".
-C8_LOW, C8_W5, C8_OMEGA = 0.05, (0.10, 0.20), 0.3
+C8_LOW, C8_W5, C8_OMEGA = (constant("C8", k) for k in ("C8_LOW", "C8_W5", "C8_OMEGA"))
 #: C9: P(Π₅) "grows" to a peak of at least this; the others go "down to 0" (below this);
 #: P(Pi_Omega) "after 400 iterations, its bigger than the rest" (from an episode in this range)
 #: and "achieves the value of 1" (above this).
-C9_P5, C9_ZERO, C9_CROSS, C9_ONE = 0.3, 0.01, (200, 600), 0.99
+C9_P5, C9_ZERO, C9_CROSS, C9_ONE = (constant("C9", k) for k in ("C9_P5", "C9_ZERO", "C9_CROSS", "C9_ONE"))
 
 
 def labels(cfg) -> tuple[str, str]:
@@ -42,9 +43,9 @@ def labels(cfg) -> tuple[str, str]:
     return cfg.readings.name, cfg.flip("w_omega").readings.name
 
 
-def _early_end(g):
+def _early_end(g, curve: str = "window"):
     K = g.shape[1]
-    return run_means(g, *FIG4_EARLY), run_means(g, *end_window(K))
+    return run_means(g, *FIG4_EARLY, curve), run_means(g, *end_window(K), curve)
 
 
 # ------------------------------------------------------------------ Fig. 4
@@ -77,29 +78,23 @@ def _c6(data) -> dict:
                                  for lib in meas), data=data, runs=len(v["L2:end"]))
 
 
-@rule("C6", _c6, _c6_readings, FIG4_EARLY=FIG4_EARLY, C6_EARLY=C6_EARLY, C6_END=C6_END)
-def c6(res, label: str = "default") -> dict:
-    """C6 "when reusing Π₁ and Π₅, the average gain is greater than 0.1 in only 500
-    iterations, and more than 0.25 at the end": for L2 (which holds Π₁) and L3 (which holds
-    Π₅), each run's mean gain over episodes 401-500 is above 0.1 and over the last K/10
-    episodes above 0.25 (one-sided t-tests at 5 % over the runs; four parts).  Judged under
-    the run's own reading only (upsilon = 0.95 of Sec. 6.1): Fig. 4's sensitivity panel
-    with upsilon = ``nu_alt`` is shown beside it, and is not a reading of this claim."""
+@rule("C6", _c6, _c6_readings)
+def c6(res, label: str = "default", curve: str = "window") -> dict:
+    """C6: its rule is ``TABLE["C6"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     vals = {}
     for lib in ("L2", "L3"):
-        vals[f"{lib}:early"], vals[f"{lib}:end"] = _early_end(res.of(lib))
+        vals[f"{lib}:early"], vals[f"{lib}:end"] = _early_end(res.of(lib), curve)
     return _c6(flatten({label: vals}))
 
 
 def _c7_readings(data) -> dict:
     l1, g1, m = data["l1"], data["g1"], EQ_MARGIN
-    harm = not_below("no harm", f"L1 − 1-greedy above −{m:g} (whole run)", l1, g1, m)
+    worse = not_below("not worse than scratch", f"L1 − 1-greedy above −{m:g} (whole run)", l1, g1, m)
     like = equivalent("like 1-greedy", f"L1 − 1-greedy within ±{m:g} (whole run)", l1, g1, m)
-    return {"like (TOST)": {"parts": [harm, like]},
-            "no harm (non-inferiority)": {"parts": [harm], "words": {
-                "words": "similar to … learning from scratch with the 1-greedy strategy … it follows "
-                         "the best strategy available",
-                "rule": f"no harm alone: L1 not below 1-greedy by {m:g} or more (one-sided)"}}}
+    return {"like (TOST)": {"parts": [worse, like]},
+            "not worse (non-inferiority)": {"parts": [worse], "words": {
+                "words": "the algorithm does not perform worse than when learning from scratch (Sec. 7)",
+                "rule": f"not worse alone: L1 not below 1-greedy by {m:g} or more (one-sided)"}}}
 
 
 def _c7(data) -> dict:
@@ -115,19 +110,14 @@ def _c7(data) -> dict:
                   ours=f"L1 − 1-greedy {d:+.3f} [{lo:+.3f}, {hi:+.3f}]", data=data, runs=len(l1))
 
 
-@rule("C7", _c7, _c7_readings, EQ_MARGIN=EQ_MARGIN)
-def c7(res, scratch) -> dict:
-    """C7 "when no similar policy is available, the learning curve is similar to the
-    results obtained when learning from scratch with the 1-greedy strategy … reusing the
-    past policies is not useful, so it follows the best strategy available": with each
-    run's mean gain over all K episodes, L1 minus 1-greedy from scratch (Fig. 2's runs)
-    (a) is above −0.03 ("no harm", one-sided Welch test) and (b) lies within ±0.03
-    (:data:`~prlib.claims.rules.EQ_MARGIN`; "like", TOST at 5 %).  A looser rule for the
-    words, the colon's reading: "no harm" alone (reuse is no worse than 1-greedy)."""
+@rule("C7", _c7, _c7_readings)
+def c7(res, scratch, curve: str = "window") -> dict:
+    """C7: its rule is ``TABLE["C7"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     K = res.of("L1").shape[1]
     g = scratch.of("1-greedy")
     return _c7({"l1": res.of("L1").mean(axis=1), "g1": g.mean(axis=1),
-                "end_l1": run_means(res.of("L1"), *end_window(K)), "end_g1": run_means(g, *end_window(g.shape[1]))})
+                "end_l1": run_means(res.of("L1"), *end_window(K), curve),
+                "end_g1": run_means(g, *end_window(g.shape[1]), curve)})
 
 
 # ------------------------------------------------------------------ Fig. 5
@@ -191,18 +181,9 @@ def _c8(data) -> dict:
                   data=data, runs=len(o["W5_final"]))
 
 
-@rule("C8", _c8, _c8_readings, C8_SETTLED=C8_SETTLED, C8_LOW=C8_LOW, C8_W5=C8_W5, C8_OMEGA=C8_OMEGA)
+@rule("C8", _c8, _c8_readings)
 def c8(own, flipped, labels=("default", "w_omega=greedy"), checkpoints=None) -> dict:
-    """C8 "after a few episodes, W₂, W₃ and W₄ stabilize below 0.05. However, W₅ increases up
-    to 0.15 … W_Ω … achieving a value higher than 0.3 by iteration 500" (L3; one value per
-    run): (a-c) each of W₂, W₃, W₄, as each run's mean over the episodes after the first 100,
-    is below 0.05 (one-sided t-tests); (d) the 95 % interval of the final W₅ lies in [0.10,
-    0.20]; (e) W_Ω at episode 500 is above 0.3 (one-sided t-test).  Three readings of W_Ω:
-    the run's own W_0 trace (Table 2's running mean by default); a looser rule for the
-    words, W_Ω as Sec. 4.3 defines it, the gain of following Π_Ω greedily, measured on the
-    same run by the greedy evaluation of its Q at episode 500 (``checkpoints[0]``; part (e)
-    then reads that gain); and a reading of the model, the PRQ run under the other W_Ω
-    (``flipped``), with its own W_0 in Eq. 4 and in (e)."""
+    """C8: its rule is ``TABLE["C8"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     per = {}
     for lab, res in zip(labels, (own, flipped)):
         per[lab] = _c8_values(res)
@@ -263,17 +244,9 @@ def _c9(data) -> dict:
                   f"ends {np.mean(o['P_omega_final']):.3f}", data=data, runs=len(o["P_omega_final"]))
 
 
-@rule("C9", _c9, _c9_readings, C9_P5=C9_P5, C9_ZERO=C9_ZERO, C9_CROSS=C9_CROSS, C9_ONE=C9_ONE)
+@rule("C9", _c9, _c9_readings)
 def c9(own, flipped, labels=("default", "w_omega=greedy")) -> dict:
-    """C9 "all the past policies have the same probability of being chosen (0.2) … the
-    probability of Π₅ grows. For the other past policies, the probability decreases down to
-    0 … after 400 iterations, [Pi_Omega's is] bigger than the rest … it achieves the value of
-    1" (L3; one value per run): (a) every P is 0.2 in episode 1 in every run (exact); (b)
-    each run's peak P(Π₅) is above 0.3 (one-sided t-test); (c) each run's largest final P of
-    Π₂, Π₃, Π₄ is below 0.01 (one-sided); (d) the episode from which P(Π_Ω) stays the
-    largest, its median over runs, has a 95 % bootstrap interval inside [200, 600]; (e) the
-    final P(Π_Ω) is above 0.99 (one-sided).  Judged under both readings of W_Omega (a
-    reading of the model), as C8."""
+    """C9: its rule is ``TABLE["C9"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     return _c9(flatten({lab: _c9_values(res) for lab, res in zip(labels, (own, flipped))}))
 
 
@@ -281,7 +254,8 @@ def check_fig4(res, scratch, cfg) -> list[dict]:
     """C6, C7 from :func:`prlib.paper.experiments.sec62_prq.prq` and notebook 01's baselines."""
     if res.gains.shape[1] < 2:
         raise ValueError("res: the verdicts need at least 2 runs per library")
-    return [c6(res, cfg.readings.name), c7(res, scratch)]
+    curve = cfg.readings.curve
+    return [c6(res, cfg.readings.name, curve), c7(res, scratch, curve)]
 
 
 def check_fig5(own, flipped, cfg, checkpoints=None) -> list[dict]:
@@ -296,20 +270,20 @@ def check(own, flipped, scratch, cfg, checkpoints=None) -> list[dict]:
     return check_fig4(own, scratch, cfg) + check_fig5(own, flipped, cfg, checkpoints)
 
 
-def numbers(res) -> dict:
+def numbers(res, curve: str = "window", per_run: bool = False) -> dict:
     """The key numbers of the readings matrix, over runs: ``fig4_500_<L>`` (mean gain of
     episodes 401-500), ``fig4_end_<L>`` (last K/10 episodes) and ``fig5_end_W5`` (W of Π₅
     after the last episode reusing L3), ``fig5_end_P_omega`` (the final P(Π_Ω)) and
     ``fig5_omega_from`` (the episode from which P(Π_Ω) stays the largest), under the run's
-    own reading."""
+    own reading; ``per_run``: with the per-run values."""
     out = {}
     for lib in ("L1", "L2", "L3"):
-        e, f = _early_end(res.of(lib))
-        out[f"fig4_500_{lib}"], out[f"fig4_end_{lib}"] = mean_se(e), mean_se(f)
+        e, f = _early_end(res.of(lib), curve)
+        out[f"fig4_500_{lib}"], out[f"fig4_end_{lib}"] = mean_se(e, per_run), mean_se(f, per_run)
     W, Pr = res.traces("L3")
-    out["fig5_end_W5"] = mean_se(W[:, -1, 4])
-    out["fig5_end_P_omega"] = mean_se(Pr[:, -1, 0])
-    out["fig5_omega_from"] = mean_se([omega_largest_from(p) for p in Pr])
+    out["fig5_end_W5"] = mean_se(W[:, -1, 4], per_run)
+    out["fig5_end_P_omega"] = mean_se(Pr[:, -1, 0], per_run)
+    out["fig5_omega_from"] = mean_se([omega_largest_from(p) for p in Pr], per_run)
     return out
 
 

@@ -16,51 +16,52 @@ from __future__ import annotations
 import numpy as np
 
 from . import frame, judged, scale_note
+from .table import constant
 from .rules import (ALPHA, EQ_MARGIN, above, all_of, band, equivalent, exact, flatten, greater, judge,
                     labelled, mean_ci, mean_se, model_reading, ratio_above, rule, run_means, spread)
 
 #: Tasks that make "the start" and "the end" of a sequence of Fig. 9 (the first / last 10 of 50).
-FIG9_WINDOW = 10
+FIG9_WINDOW = constant("C12", "FIG9_WINDOW")
 #: C10: "around 14" core-policies at delta = 0.25, "very close to" the 15 rooms: 14 +- 3.
-C10_ABOUT_14 = (11, 17)
+C10_ABOUT_14 = constant("C10", "C10_ABOUT_14")
 #: C10: "almost all the learned policies" at delta = 1: at least this share of the tasks (45 of 50).
-C10_ALMOST_ALL = 0.9
+C10_ALMOST_ALL = constant("C10", "C10_ALMOST_ALL")
 #: C11: "most of the rooms": more than this share of them (7.5 of 15).
-C11_MOST = 0.5
+C11_MOST = constant("C11", "C11_MOST")
 #: C12: "increases up to more than 0.2".
-C12_ABOVE = 0.2
+C12_ABOVE = constant("C12", "C12_ABOVE")
 #: C12: "no significant differences" among the four deltas: each of their 6 pairs within
 #: ±EQ_MARGIN (TOST at 5 %, all must hold: an intersection-union test needs no correction);
 #: the claim fails only where a pair is shown beyond the margin at 5 % / 6 (Bonferroni).
-C12_PAIRS = 6
+C12_PAIRS = constant("C12", "C12_PAIRS")
 #: C12: delta = 0 "stays low, around 0.16".
-C12_AROUND_016 = (0.13, 0.19)
+C12_AROUND_016 = constant("C12", "C12_AROUND_016")
 #: C13: "stabilizes around 0.12 for all the strategies".
-C13_AROUND_012 = (0.09, 0.15)
+C13_AROUND_012 = constant("C13", "C13_AROUND_012")
 #: C13: "an increment of almost a 100 %".
-C13_NEARLY_DOUBLE = 1.7
+C13_NEARLY_DOUBLE = constant("C13", "C13_NEARLY_DOUBLE")
 #: The deltas whose curves the paper groups ("delta = 0.25, 0.50, 0.75 and 1").
-HIGH = (0.25, 0.5, 0.75, 1.0)
+HIGH = constant("C13", "HIGH")
 #: The two readings of C13's "all the strategies": the four of Fig. 9(b), or all but random
 #: (Fig. 2, claim C1, has random at almost 0, so "all at 0.12" cannot include it).
-C13_SETS = ("all strategies", "without random")
+C13_SETS = constant("C13", "C13_SETS")
 
 
 # ------------------------------------------------------------------ shared
-def _start(rows) -> np.ndarray:
+def _start(rows, curve: str = "window") -> np.ndarray:
     """Each execution's mean gain over the first :data:`FIG9_WINDOW` tasks."""
-    return run_means(rows, 0, FIG9_WINDOW)
+    return run_means(rows, 0, FIG9_WINDOW, curve)
 
 
-def _end(rows) -> np.ndarray:
+def _end(rows, curve: str = "window") -> np.ndarray:
     """Each execution's mean gain over the last :data:`FIG9_WINDOW` tasks."""
     nt = np.asarray(rows).shape[1]
-    return run_means(rows, max(0, nt - FIG9_WINDOW), nt)
+    return run_means(rows, max(0, nt - FIG9_WINDOW), nt, curve)
 
 
-def _plpr_end(r) -> np.ndarray:
+def _plpr_end(r, curve: str = "window") -> np.ndarray:
     """Each execution's end gain averaged over the deltas of :data:`HIGH` (PLPR's level)."""
-    return np.mean([_end(r.gains(r.index(d))) for d in HIGH], axis=0)
+    return np.mean([_end(r.gains(r.index(d)), curve) for d in HIGH], axis=0)
 
 
 def _own(runs: dict):
@@ -121,13 +122,9 @@ def _c10(data) -> dict:
                   + f" (δ = 0.25: {_iv(own['size:0.25'], 1)})", data=data, runs=len(own["size:0.25"]))
 
 
-@rule("C10", _c10, _c10_readings, C10_ABOUT_14=C10_ABOUT_14, C10_ALMOST_ALL=C10_ALMOST_ALL)
+@rule("C10", _c10, _c10_readings)
 def c10(runs: dict) -> dict:
-    """C10 "only 1 policy", "around 14", "increases", "almost all": (a) with δ = 0 every
-    execution ends with exactly one policy (exact); (b) with δ = 0.25 the 95 % interval of
-    the mean final library size lies in [11, 17] (14 ± 3, next to the 15 rooms); (c) the
-    mean final size rises with each step of δ (one-sided Welch t-tests, each must hold);
-    (d) with δ = 1 it is at least 90 % of the tasks (45 of 50; one-sided t-test)."""
+    """C10: its rule is ``TABLE["C10"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     own = _own(runs)
     for r in runs.values():
         r.index(0.0), r.index(0.25), r.index(1.0)  # the deltas the rule names (a clear error if absent)
@@ -157,12 +154,9 @@ def _c11(data) -> dict:
                   f"({_iv(per[labels[0]]['one'], 1)})", data=data, runs=len(per[labels[0]]["one"]))
 
 
-@rule("C11", _c11, _c11_readings, C11_MOST=C11_MOST)
+@rule("C11", _c11, _c11_readings)
 def c11(runs: dict, shown_execution: int = 0) -> dict:
-    """C11 "for most of the rooms, one and only one core-policy" (δ = 0.25): the mean over
-    executions of the number of rooms holding the goal of exactly one policy of the final
-    library is above half the rooms (7.5 of 15; one-sided t-test at 5 %).  The shown
-    execution's counts are reported beside it."""
+    """C11: its rule is ``TABLE["C11"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
     per = {}
     for k, r in runs.items():
         c = r.rooms(r.index(0.25))  # executions x rooms
@@ -211,18 +205,12 @@ def _c12(data) -> dict:
                   data=data, runs=len(own["end:0"]))
 
 
-@rule("C12", _c12, _c12_readings, C12_ABOVE=C12_ABOVE, EQ_MARGIN=EQ_MARGIN, C12_PAIRS=C12_PAIRS,
-      C12_AROUND_016=C12_AROUND_016, FIG9_WINDOW=FIG9_WINDOW)
-def c12(runs: dict) -> dict:
-    """C12 "increases up to more than 0.2", "no significant differences", "stays low, around
-    0.16": (a) for each δ in {0.25, 0.5, 0.75, 1} the end mean is above 0.2 (one-sided
-    t-tests) and (b) above the start mean (one-sided Welch t-tests); (c) each of the 6 pairs
-    of these four end means differs by less than ±0.03 (:data:`~prlib.claims.rules.EQ_MARGIN`;
-    TOST at 5 %, each must hold; a pair fails it only when shown beyond the margin at
-    5 % / 6, Bonferroni over the pairs); (d) the 95 % interval of δ = 0's end mean lies in [0.13,
-    0.19]."""
-    return _c12(flatten({k: {**{f"end:{d:g}": _end(r.gains(r.index(d))) for d in (0.0, *HIGH)},
-                             **{f"start:{d:g}": _start(r.gains(r.index(d))) for d in HIGH}} for k, r in runs.items()}))
+@rule("C12", _c12, _c12_readings)
+def c12(runs: dict, curve: str = "window") -> dict:
+    """C12: its rule is ``TABLE["C12"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+    return _c12(flatten({k: {**{f"end:{d:g}": _end(r.gains(r.index(d)), curve) for d in (0.0, *HIGH)},
+                             **{f"start:{d:g}": _start(r.gains(r.index(d)), curve) for d in HIGH}}
+                         for k, r in runs.items()}))
 
 
 def _c13_readings(data) -> dict:
@@ -271,30 +259,22 @@ def _c13(data) -> dict:
                   runs=len(own["plpr"]))
 
 
-@rule("C13", _c13, _c13_readings, C13_AROUND_012=C13_AROUND_012, C13_NEARLY_DOUBLE=C13_NEARLY_DOUBLE, HIGH=HIGH,
-      C13_SETS=C13_SETS)
-def c13(runs: dict, scratch) -> dict:
-    """C13 "around 0.12 for all the strategies", "an increment of almost a 100 %", δ = 0
-    "also obtains improved results": (a) the 95 % interval of each from-scratch strategy's
-    mean gain per task (over all 50 tasks: their order does not matter) lies in [0.09,
-    0.15]; (b) PLPR's level, the end mean averaged over δ in {0.25, 0.5, 0.75, 1}, is at
-    least 1.7 times each strategy's (the 95 % bootstrap interval of the ratio of means above
-    1.7 holds, below fails); (c) δ = 0's end mean is above each strategy's (one-sided Welch
-    t-tests).  Two rules for "all the strategies", each under every reading of the run: the
-    four of Fig. 9(b) (first), or, a looser rule for the words, all but random (Fig. 2's
-    random stays at almost 0, claim C1, so "all at 0.12" cannot include it)."""
-    per = {lab: {"plpr": _plpr_end(r), "end0": _end(r.gains(r.index(0.0)))} for lab, r in runs.items()}
+@rule("C13", _c13, _c13_readings)
+def c13(runs: dict, scratch, curve: str = "window") -> dict:
+    """C13: its rule is ``TABLE["C13"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+    per = {lab: {"plpr": _plpr_end(r, curve), "end0": _end(r.gains(r.index(0.0)), curve)} for lab, r in runs.items()}
     return _c13({**flatten(per), **{f"scratch:{s}": scratch.of(str(s)).mean(axis=1) for s in scratch.strategies}})
 
 
-def check(runs: dict, scratch, shown_execution: int = 0) -> list[dict]:
+def check(runs: dict, scratch, shown_execution: int = 0, curve: str = "window") -> list[dict]:
     """C10-C13 from :func:`prlib.paper.experiments.sec63_plpr.plpr_readings`'s runs (the
-    run's own readings first) and :func:`prlib.paper.experiments.sec63_plpr.scratch`'s result."""
+    run's own readings first) and :func:`prlib.paper.experiments.sec63_plpr.scratch`'s result,
+    Fig. 9's curves read under ``curve``."""
     _check_runs(runs)
     ne = _own(runs).gain.shape[1]
     if not isinstance(shown_execution, (int, np.integer)) or not 0 <= shown_execution < ne:
         raise ValueError(f"shown_execution: must be an integer in [0, {ne - 1}], got {shown_execution!r}")
-    return [c10(runs), c11(runs, int(shown_execution)), c12(runs), c13(runs, scratch)]
+    return [c10(runs), c11(runs, int(shown_execution)), c12(runs, curve), c13(runs, scratch, curve)]
 
 
 def _dkey(d: float) -> str:
@@ -306,20 +286,21 @@ def _dkey(d: float) -> str:
 SHORT = {"random": "random", "1-greedy": "greedy", "egreedy": "egreedy", "boltzmann": "boltzmann"}
 
 
-def numbers(runs: dict, scratch) -> dict:
+def numbers(runs: dict, scratch, curve: str = "window", per_run: bool = False) -> dict:
     """The key numbers of the readings matrix, under the run's own readings (the first of
     ``runs``), each over executions: ``fig7_size_<delta>`` (final library size),
     ``fig8_rooms_one_core_d025`` (rooms holding exactly one core-policy, delta = 0.25),
     ``fig9_end_d0`` (delta = 0's mean gain over the last 10 tasks), ``fig9_end_plpr`` (the
     same averaged over delta in {0.25, 0.5, 0.75, 1}), ``fig9_scratch_<strategy>`` (the
-    mean gain per task over all tasks, learned from scratch)."""
-    r = _own(_check_runs(runs))
-    out = {f"fig7_size_{_dkey(d)}": mean_se(r.final_size(r.index(d))) for d in r.deltas}
-    out["fig8_rooms_one_core_d025"] = mean_se((r.rooms(r.index(0.25)) == 1).sum(axis=1))
-    out["fig9_end_d0"] = mean_se(_end(r.gains(r.index(0.0))))
-    out["fig9_end_plpr"] = mean_se(_plpr_end(r))
+    mean gain per task over all tasks, learned from scratch); ``per_run``: with the
+    per-execution values."""
+    r, k = _own(_check_runs(runs)), per_run
+    out = {f"fig7_size_{_dkey(d)}": mean_se(r.final_size(r.index(d)), k) for d in r.deltas}
+    out["fig8_rooms_one_core_d025"] = mean_se((r.rooms(r.index(0.25)) == 1).sum(axis=1), k)
+    out["fig9_end_d0"] = mean_se(_end(r.gains(r.index(0.0)), curve), k)
+    out["fig9_end_plpr"] = mean_se(_plpr_end(r, curve), k)
     for s in scratch.strategies:
-        out[f"fig9_scratch_{SHORT.get(str(s), str(s))}"] = mean_se(scratch.of(str(s)).mean(axis=1))
+        out[f"fig9_scratch_{SHORT.get(str(s), str(s))}"] = mean_se(scratch.of(str(s)).mean(axis=1), k)
     return out
 
 

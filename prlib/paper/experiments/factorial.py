@@ -205,14 +205,14 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
     """The judge of the full factorial, for sets that share their runs (one
     :func:`run_key`; they differ only in ``curve`` and ``scratch_schedule``): for each,
     the experiments of notebooks 01-04 (through the cache) and the paper's claims C1-C13
-    judged under its readings alone, with issue 17's rules and parts (no side-by-side
+    judged under its readings alone, with the notebooks' rules and parts (no side-by-side
     model readings: C8 and C9 see only the set's own W_Omega, C10-C13 only its own PLPR
     run); with its ``audits`` flag also notebook 05's C14, C15.  Curves are read under the
-    set's ``curve``.  What reads neither measurement reading is judged once for the group
+    set's ``curve`` (passed to each rule) and every key number keeps its per-run values.  What reads neither measurement reading is judged once for the group
     (:data:`MEASURED` says which part reads which; a test checks the group's records
     against the sets judged one by one).  Returns one ``{"claims", "numbers"}`` per set,
     the numbers those of each section's ``numbers`` (the readings matrix's)."""
-    from ..claims import rules, sec6, sec52, sec61, sec62, sec63
+    from ..claims import sec6, sec52, sec61, sec62, sec63
     from . import sec6_baselines, sec52_theory, sec61_pi_reuse, sec62_prq, sec63_plpr
 
     if len({json.dumps(run_key(_changes(c)), sort_keys=True) for c in cfgs}) > 1:
@@ -222,12 +222,11 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
     def once(part: str, cfg, fn):
         key = (part,) + tuple(getattr(cfg.readings, r) for r in MEASURED[part])
         if key not in memo:
-            with rules.measuring(curve=cfg.readings.curve, runs=True):
-                memo[key] = fn()
+            memo[key] = fn(cfg.readings.curve)
         return memo[key]
 
-    def fig9b(runs, sc):
-        return [sec63.c13(runs, sc)], sec63.numbers(runs, sc)
+    def fig9b(runs, sc, curve):
+        return [sec63.c13(runs, sc, curve)], sec63.numbers(runs, sc, curve, per_run=True)
 
     out = []
     for cfg, audit in zip(cfgs, audits):
@@ -235,18 +234,18 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
         p, ck = sec62_prq.prq(cfg), sec62_prq.checkpoints(cfg)
         runs = {OWN: sec63_plpr.plpr(cfg)}
         parts = [
-            once("fig2", cfg, lambda: (sec6.check(b), sec6.numbers(b))),
-            once("fig3", cfg, lambda: (sec61.check(src), sec61.numbers(src))),
-            once("fig4", cfg, lambda: ([sec62.c6(p, OWN), sec62.c7(p, b)], {})),
-            once("fig5", cfg, lambda: ([sec62.c8(p, None, (OWN,), [ck]), sec62.c9(p, None, (OWN,))], {})),
-            once("numbers62", cfg, lambda: ([], sec62.numbers(p))),
-            once("fig7-8", cfg, lambda: ([sec63.c10(runs), sec63.c11(runs, cfg.plpr.shown_execution)], {})),
-            once("fig9a", cfg, lambda: ([sec63.c12(runs)], {})),
-            once("fig9b", cfg, lambda: fig9b(runs, sec63_plpr.scratch(cfg))),
+            once("fig2", cfg, lambda c: (sec6.check(b, c), sec6.numbers(b, c, per_run=True))),
+            once("fig3", cfg, lambda c: (sec61.check(src), sec61.numbers(src, per_run=True))),
+            once("fig4", cfg, lambda c: ([sec62.c6(p, OWN, c), sec62.c7(p, b, c)], {})),
+            once("fig5", cfg, lambda c: ([sec62.c8(p, None, (OWN,), [ck]), sec62.c9(p, None, (OWN,))], {})),
+            once("numbers62", cfg, lambda c: ([], sec62.numbers(p, c, per_run=True))),
+            once("fig7-8", cfg, lambda c: ([sec63.c10(runs), sec63.c11(runs, cfg.plpr.shown_execution)], {})),
+            once("fig9a", cfg, lambda c: ([sec63.c12(runs, c)], {})),
+            once("fig9b", cfg, lambda c: fig9b(runs, sec63_plpr.scratch(cfg), c)),
         ]
         if audit:
             th = sec52_theory.theorems(cfg)
-            parts.append(once("theory", cfg, lambda: (sec52.check(th), sec52.numbers(th))))
+            parts.append(once("theory", cfg, lambda c: (sec52.check(th), sec52.numbers(th, per_run=True))))
         records = [r for recs, _ in parts for r in recs]
         numbers = {k: v for _, nums in parts for k, v in nums.items()}
         out.append({"claims": [_slim(r) for r in records], "numbers": numbers})
