@@ -452,7 +452,7 @@ def answers(crossed: list, boot: int = 1000, factors: dict = FACTORS) -> dict:
     condition over the readings, the claims that hold always and never, the set(s) where
     most hold, the main effects and two-way interactions of every reading on every key
     number, and R1 over every reading set (every point value the paper states, and the
-    eight of the matrix's rule)."""
+    readings matrix's, :data:`prlib.paper.claims.readings.POINTS`)."""
     from .. import analysis
     from ..claims import readings as R1
     from ..claims.rules import BOOT_SEED
@@ -466,7 +466,7 @@ def answers(crossed: list, boot: int = 1000, factors: dict = FACTORS) -> dict:
         "most_claims": most_claims_set(crossed),
         "effects": {k: analysis.effects(crossed, k, factors, boot=boot, seed=BOOT_SEED) for k in keys},
         "r1": R1.r1_factorial(crossed, boot=boot),
-        "r1_eight": R1.r1_factorial(crossed, {k: (R1.PAPER[k][0], R1.PAPER[k][1]) for k in R1.POINTS},
+        "r1_matrix": R1.r1_factorial(crossed, {k: (R1.PAPER[k][0], R1.PAPER[k][1]) for k in R1.POINTS},
                                     boot=boot),
     }
 
