@@ -126,6 +126,9 @@ def test_a_claims_table_at_another_scale_says_so_first():
     from prlib.paper.claims import show, table
     rec = claim("C1", {}, "reproduced", "e", parts=[P(True)], runs=100)
     assert table([rec]).splitlines()[0].startswith("**At 100 runs, not the paper's scale")
-    assert show([rec]).columns.levels[0][0].startswith("At 100 runs, not the paper's scale")
+    from prlib.paper.claims.evidence import verdict_line
+    assert verdict_line(rec) == "C1: reproduced at 100 runs"
+    assert verdict_line({**rec, "runs": 10}) == "C1: reproduced at 10 runs; not run at 100 runs"
+    assert show([rec]).index.names == ["id", "part"]  # the evidence table: one row per part
     paper = claim("C1", {}, "reproduced", "e", parts=[P(True)], runs=10)
     assert table([paper]).splitlines()[0].startswith("| id |")

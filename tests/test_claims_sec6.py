@@ -48,7 +48,7 @@ def test_c2_outside_the_band_is_partial(greedy, why):
     rec = sec6.c2(result(**{"1-greedy": greedy}))
     assert rec["verdict"] == "partially reproduced", why
     assert holds(rec) == {"end almost 0.1": False, "rises": True}
-    assert "end almost 0.1: fails" in rec["evidence"] and "holds: rises" in rec["evidence"]
+    assert "end almost 0.1: fails (" in rec["evidence"] and "rises: holds (" in rec["evidence"]
 
 
 def test_c2_a_falling_curve_fails_the_rise():

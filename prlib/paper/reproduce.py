@@ -21,7 +21,8 @@ from pathlib import Path
 
 from . import config, parameters
 from ..checks import PrlibError
-from .claims import merge, order_key, sections_dir, show, stability, table
+from .claims import merge, sections_dir, stability
+from .claims.evidence import markdown, readme_table, terminal, verdict_line
 from .parameters import NOTEBOOKS, notebooks
 from .paths import BUILD, FIGURES, ROOT, output_for, run_name
 from ..results import save_json
@@ -42,65 +43,23 @@ def overrides(cfg) -> dict:
     return {k: v for k, v in cfg.flat().items() if v != paper[k]}
 
 
-def _ids(recs) -> str:
-    return ", ".join(r["id"] for r in recs) if recs else "none"
-
-
-def answer(decided: list[dict], paper: list[dict]) -> str:
-    """The README's one-paragraph answer, from the deciding run's records (``decided``) and
-    the paper-scale ones: which claims hold, which only under another reading (of which
-    kind), which are partial, inconclusive or not reproduced, which the domain cannot test."""
-    by = {}
-    for r in decided:
-        by.setdefault(r["verdict"], []).append(r)
-    runs = next((r["runs"] for r in decided if "runs" in r), "?")
-    other = by.get("reproduced under another reading", [])
-    kinds = "; ".join(f"{r['id']} under {r['reading']['label']} ({r['reading']['kind']})" if r.get("reading")
-                      else r["id"] for r in other)
-    partial = by.get("partially reproduced", [])
-    part_txt = "; ".join(f"{r['id']} (holds: " + ", ".join(p["part"] for p in r["parts"] if p["holds"] is True)
-                         + "; fails: " + ", ".join(p["part"] for p in r["parts"] if p["holds"] is False) + ")"
-                         for r in partial)
-    flips = [r["id"] for r in decided if r["verdict"] != "finding" and r.get("stability")
-             and r["stability"].get(r["verdict"], 0.0) < 0.8]
-    p10 = {r["id"]: r["verdict"] for r in paper}
-    differ = [r["id"] for r in decided if r["id"] in p10 and p10[r["id"]] != r["verdict"]]
-    return (f"**The answer, decided at {runs} runs.** Reproduced: {_ids(by.get('reproduced'))}. "
-            f"Reproduced only under another reading: {kinds or 'none'}. "
-            f"Partially reproduced: {part_txt or 'none'}. "
-            f"Inconclusive even at {runs} runs: {_ids(by.get('inconclusive'))}. "
-            f"Not reproduced: {_ids(by.get('not reproduced'))}. "
-            f"Not testable in this domain (premises not met): {_ids(by.get('premises not met'))}. "
-            f"Findings of ours: {_ids(by.get('finding'))}. "
-            f"At the paper's 10 runs the committed verdict differs for {_ids([{'id': c} for c in differ])}, "
-            f"and a draw of 10 of the {runs} runs gives the {runs}-run verdict in fewer than 80 % of "
-            f"draws for {_ids([{'id': c} for c in flips])} (the stability column).")
-
-
 def claims_section(paper: list[dict], decided: list[dict] | None) -> str:
-    """The README's claims section between the markers: the answer, then id | figure | the
-    paper | ours (95 % interval) at the deciding run | its verdict | the verdict at 10 runs |
-    the stability at 10 runs.  Without a deciding run, the paper-scale table alone."""
-    if not decided:
-        return table(paper)
-    v10 = {r["id"]: r["verdict"] for r in paper}
-    runs = next((r["runs"] for r in decided if "runs" in r), "?")
-    extra = {"verdict at 10 runs": v10,
-             "stability at 10 runs (share of 1000 10-run subsets)": {
-                 r["id"]: stability.text(r.get("stability", {})) for r in decided}}
-    rows = [{**r, "ours": r.get("ours", ""), "verdict": r["verdict"] + (
-        f" ({r['reading']['label']}: {r['reading']['kind']})" if r.get("reading") else "")} for r in decided]
-    # records the 100-run run has not (C14@<setting>: another map or K; notebook 08's findings,
-    # own target): their own value and verdict, in the claims' order
-    have = {r["id"] for r in rows}
-    rows += [{**r, "verdict": f"not run at {runs} runs"} for r in paper if r["id"] not in have]
-    rows.sort(key=lambda r: order_key(r["id"]))
-    for r in rows:
-        r.pop("runs", None)  # the table's first line is the answer's, not a scale note
-    body = table(rows, extra, columns=("paper", "ours", "verdict"))
-    body = body.replace("| id | figure | the paper | ours | verdict |",
-                        f"| id | figure | the paper | ours at {runs} runs (95 % interval) | verdict at {runs} runs |", 1)
-    return answer(decided, paper) + "\n\n" + body
+    """The README's claims block between the markers: one line per claim C1-C15, what is
+    measured, the paper's value, ours at 100 runs and the verdict there
+    (:func:`prlib.paper.claims.evidence.readme_table`)."""
+    return readme_table(paper, decided)
+
+
+def verdicts_file(paper: list[dict], decided: list[dict] | None) -> str:
+    """The full list for a file: every record's verdict line (the 100-run verdict, the
+    strict rule's result, the 10-run verdict and its stability), then each claim's
+    evidence table."""
+    by100 = {r["id"]: r for r in decided or []}
+    out = ["# Verdicts", "", *[f"- {verdict_line(r, by100.get(r['id']))}" for r in paper], ""]
+    for r in paper:
+        if r.get("parts"):
+            out += [f"## {r['id']} · {r['figure']}", "", markdown(by100.get(r["id"], r)), ""]
+    return "\n".join(out)
 
 
 def update_readme(records: list[dict], decided: list[dict] | None = None) -> None:
@@ -113,19 +72,6 @@ def update_readme(records: list[dict], decided: list[dict] | None = None) -> Non
         tmp = README.with_suffix(".md.tmp")
         tmp.write_text(new)
         os.replace(tmp, README)
-
-
-def published_column() -> dict:
-    """The verdicts of each published run (figures/<name>/claims.json) by claim id."""
-    import json
-
-    out = {}
-    for name in PUBLISH:
-        f = FIGURES / name / "claims.json"
-        if f.exists():
-            out[f"verdict, {PUBLISH_TITLES.get(name, name)}"] = {r["id"]: r["verdict"]
-                                                               for r in json.loads(f.read_text())}
-    return out
 
 
 def decided() -> list[dict] | None:
@@ -367,7 +313,11 @@ def _main(argv=None) -> int:
             update_readme(json.loads(paper_claims.read_text()), decided())
     if name == "paper" and out is None and (not args.only or set(args.only) <= set(OWN_TARGET)):
         update_readme(records, decided())
-    print(show(records).to_string())
+    base = out if out is not None else (None if name == "paper" else BUILD / name)
+    full = output_for(cfg, FIGURES if base is None else base / "figures")  # where run() wrote the claims
+    (full / "verdicts.md").write_text(verdicts_file(records, decided()))
+    print(terminal(records, decided()))
+    print(f"[reproduce] every verdict line and evidence table: {os.path.relpath(full / 'verdicts.md', ROOT)}")
     return 0
 
 

@@ -1,13 +1,16 @@
-"""The paper's claims and their verdicts, one module per section:
+"""The paper's claims and their verdicts.
+
+Every claim and finding is defined once, in :mod:`prlib.paper.claims.table` (the paper's
+words, what is measured, the parts and their tests, the other readings, the rule and its
+constants).  The section modules measure what the parts read and judge them:
 
 * :mod:`prlib.paper.claims.sec6`  C1-C4 (Fig. 2)       · :mod:`prlib.paper.claims.sec61` C5 (Fig. 3)
 * :mod:`prlib.paper.claims.sec62` C6-C9 (Figs. 4, 5)   · :mod:`prlib.paper.claims.sec63` C10-C13 (Figs. 7-9)
 * :mod:`prlib.paper.claims.sec52` C14, C15 (Theorems 1-3) · :mod:`prlib.paper.claims.beyond` B1, B2, ... (ours)
 
-Each claim is one function whose docstring states its rule, fixed from the
-paper's words before the result was seen; :func:`prlib.paper.claims.rules.judge`
-applies a rule under each reading.  docs/claims.md lists them all.  A
-notebook writes its records with :func:`write_section`; ``make reproduce``
+:func:`prlib.paper.claims.rules.judge` turns the parts into a verdict under each reading,
+:mod:`prlib.paper.claims.evidence` writes the evidence; docs/claims.md is generated from
+the table.  A notebook writes its records with :func:`write_section`; ``make reproduce``
 merges them into ``figures/claims.json`` (:func:`merge`).
 """
 from __future__ import annotations
@@ -67,14 +70,12 @@ def claim(cid: str, measured: dict, verdict: str, evidence: str, ours: str = "",
         raise ValueError(f"parts: {cid} is the paper's claim; its verdict needs its parts")
     if (verdict == "reproduced under another reading") != (reading is not None):
         raise ValueError("reading: a verdict under another reading names it, and only then")
-    rec = {"id": cid, "section": section, "figure": figure, "claim": words, "paper": paper,
-           "ours": str(ours), "verdict": verdict, "evidence": str(evidence)}
+    rec = fit({"id": cid, "section": section, "figure": figure, "claim": words, "paper": paper,
+               "ours": str(ours), "verdict": verdict, "evidence": str(evidence or ""),
+               **({"parts": _plain(parts)} if parts is not None else {}),
+               **({"reading": _plain(reading)} if reading is not None else {})})
     if runs is not None:
         rec["runs"] = int(runs)
-    if parts is not None:
-        rec["parts"] = _plain(parts)
-    if reading is not None:
-        rec["reading"] = _plain(reading)
     rec["measured"] = _plain(measured)
     if readings is not None:
         rec["readings"] = {str(k): bool(v) for k, v in readings.items()}
@@ -85,17 +86,33 @@ def claim(cid: str, measured: dict, verdict: str, evidence: str, ours: str = "",
     return rec
 
 
-def judged(cid: str, j: dict, measured: dict, evidence: str, ours: str, data: dict | None = None,
+def judged(cid: str, j: dict, measured: dict, ours: str, data: dict | None = None,
            runs: int | None = None) -> dict:
-    """The record of a rule judged by :func:`prlib.paper.claims.rules.judge` (``j``)."""
-    from .rules import REPRODUCED, note
+    """The record of a rule judged by :func:`prlib.paper.claims.rules.judge` (``j``); its
+    evidence is written from its parts (:func:`prlib.paper.claims.evidence.summary`)."""
+    from .rules import REPRODUCED
 
-    n = note(j)
-    rec = claim(cid, measured, j["verdict"], evidence + (f"; {n}." if n else "."), ours=ours,
+    rec = claim(cid, measured, j["verdict"], "", ours=ours,
                  readings={k: v == REPRODUCED for k, v in j["readings"].items()}, parts=j["parts"],
                  reading=j["reading"], verdicts=j["readings"], data=data, runs=runs)
     if len(j["by_reading"]) > 1:
         rec["parts_by_reading"] = j["by_reading"]
+    return rec
+
+
+def fit(rec: dict) -> dict:
+    """A record's ``evidence`` written from its parts, or cut to fit in
+    :data:`prlib.paper.claims.evidence.LIMIT` characters; a longer text the record was
+    given is kept whole, clause by clause, in ``details``."""
+    from .evidence import LIMIT, clauses, short, summary
+
+    text = rec.get("evidence", "")
+    if rec.get("parts"):
+        rec["evidence"] = summary(rec["parts"], rec.get("reading"))
+        if text:
+            rec["details"] = clauses(text)
+    elif len(text) > LIMIT:
+        rec["evidence"], rec["details"] = short(text), clauses(text)
     return rec
 
 
@@ -164,7 +181,7 @@ def merge() -> list[dict]:
             numbers.update(json.loads(f.read_text()))
             continue
         for r in json.loads(f.read_text()):
-            records[r["id"]] = r
+            records[r["id"]] = r if r.get("details") else fit(r)
     for f in sorted(sections_dir().glob("*.runs.npz")):
         with np.load(f, allow_pickle=False) as z:
             runs.update({k: z[k] for k in z.files})
@@ -207,19 +224,23 @@ def table(records: list[dict], extra: dict | None = None, columns=("paper", "our
     return "\n".join(([f"**{note}**", ""] if note else []) + lines)
 
 
+def committed(name: str = "repetitions100") -> dict:
+    """The committed records of a published run (figures/<name>/claims.json) by id; {} if absent."""
+    from ..paths import FIGURES
+
+    f = FIGURES / name / "claims.json"
+    return {r["id"]: r for r in json.loads(f.read_text())} if f.exists() else {}
+
+
 def show(records: list[dict]):
-    """The verdicts as a small table for notebooks: paper | ours | verdict | each part's
-    outcome; at a scale other than the paper's the columns' title says so."""
-    from .rules import _word
+    """A notebook's verdict cell: prints each claim's verdict line (the 100-run verdict, the
+    strict rule's result beside a verdict under another reading, this run's own verdict and
+    the stability share: :func:`prlib.paper.claims.evidence.verdict_line`) and returns the
+    evidence table, one row per part (part, test, value, 95 % interval, holds)."""
+    from .evidence import rows, verdict_line
 
-    rows = [{"id": r["id"], "paper": r.get("paper", ""), "ours": r.get("ours", ""), "verdict": r["verdict"]
-             + (f" ({r['reading']['label']}: {r['reading']['kind']})" if r.get("reading") else ""),
-             "parts": "; ".join(f"{p['part']}: {_word(p['holds'])}" for p in r.get("parts", []))}
-            for r in records]
-    df = frame(rows, "id")
-    note = scale_note(records)
-    if note:
-        import pandas as pd
-
-        df.columns = pd.MultiIndex.from_product([[note], df.columns])
-    return df
+    decided = committed()
+    for r in records:
+        print(verdict_line(r, decided.get(r["id"])))
+    table = [{"id": r["id"], **row} for r in records for row in rows(r)]
+    return frame(table, ["id", "part"]) if table else None

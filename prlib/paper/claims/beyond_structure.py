@@ -17,9 +17,10 @@ walls are gone (its ``r`` cells are the office's; its tasks the office's 50).  T
 partition to recover, only the walls removed: a score as high there as on the office
 would say the partition follows where the goals lie, not what the walls do.
 
-*The score.* A task goes to the final library's member of largest reuse gain
-(Definition 4; 20 one-episode π-reuse episodes from Q = 0 per pair, ties to the first
-member); the adjusted Rand index (scikit-learn's ``adjusted_rand_score``) compares that
+*The score.* A task goes to the final library's member of largest reuse gain, estimated
+with another θ than the paper's runs: Definition 4's reuse gain W_i^θ depends on θ = (K, H,
+ψ, υ), and here θ is 20 one-episode π-reuse episodes from Q = 0 per pair, not PRQ-Learning's
+K = 2000 (ties go to the first member); the adjusted Rand index (scikit-learn's ``adjusted_rand_score``) compares that
 partition with the tasks' rooms.  Chance: the same library size, tasks assigned uniformly
 at random, 200 draws per library (mean and 97.5 % quantile).
 

@@ -1,6 +1,6 @@
-"""``python -m prlib.paper.claims.docs``: write docs/claims.md from the claims' own
-rules (each claim function's docstring), so the document and the code cannot
-disagree.  ``--check`` exits 1 if docs/claims.md is not current.
+"""``python -m prlib.paper.claims.docs``: write docs/claims.md from the claims' table
+(:mod:`prlib.paper.claims.table`), so the document and the code cannot disagree.
+``--check`` exits 1 if docs/claims.md is not current.
 
 docs/rules.lock holds a hash of every rule (:func:`rule_hash`: its text, thresholds,
 margins and the tests' level); ``--lock DATE`` rewrites it, marking the rules whose hash
@@ -15,7 +15,7 @@ import json
 import sys
 
 from ..paths import ROOT
-from . import CLAIMS, FINDINGS, VERDICTS
+from . import CLAIMS, VERDICTS
 
 #: Section module -> the notebook that checks it.
 SECTIONS = {"sec6": "01_domain_and_baselines", "sec61": "02_pi_reuse", "sec62": "03_reuse_gain_prq",
@@ -34,7 +34,7 @@ repetitions, K = 2000 episodes, H = 100 steps) with a rule written from the
 paper's words before the result was seen; a rule is never tuned until it passes.
 Results of our own, beyond the paper, are listed last as findings B1, B2, ….
 
-This file is generated from the rules in `prlib/claims/` (`python -m prlib.paper.claims.docs`);
+This file is generated from the claims' table, `prlib/paper/claims/table.py` (`python -m prlib.paper.claims.docs`);
 `figures/claims.json` holds each verdict with the numbers behind it.
 
 ## Verdicts
@@ -76,8 +76,9 @@ the verdicts before and after; a test fails if a rule changes without its entry.
 
 
 def _rule(fn) -> str:
-    doc = inspect.getdoc(fn) or "(no rule written)"
-    doc = doc.strip()
+    from .table import TABLE
+
+    doc = TABLE[fn.cid]["rule"].strip()
     consts = getattr(fn, "constants", None)
     if consts:
         doc += "\n\n*Thresholds and margins:* " + ", ".join(f"`{k} = {_plain(v)}`" for k, v in consts.items())
@@ -128,36 +129,58 @@ def write_lock(date: str) -> dict:
     return new
 
 
+def _cell(x) -> str:
+    return str(x).replace("|", "\\|")
+
+
+def _claim_doc(cid: str, e: dict) -> list[str]:
+    """A claim's section of docs/claims.md, from its entry of the table."""
+    from .rules import RULES
+
+    out = [f'<a id="{cid.lower()}"></a>\n\n### {cid} · {e["figure"]} ({e["section"]})\n',
+           f"**The paper's words.** \u201c{e['words']}\u201d  \n**The claim.** {e['statement']}  \n"
+           f"**What is measured.** {e['quantity']}  \n**The paper's value.** {e['paper']}  \n"
+           f"**Checked in** `notebooks/{e['notebook']}.ipynb` (`prlib.paper.claims.{e['module']}`).\n",
+           "**Its parts.**\n", "| part | the words it tests | test | what it reads | bound |",
+           "| --- | --- | --- | --- | --- |"]
+    out += [f"| {_cell(q['part'])} | {_cell(q['words'])} | {q['test']} | {_cell(q['reads'])} | {_cell(q['bound'])} |"
+            for q in e["parts"]]
+    out.append("")
+    if e["readings"]:
+        out.append("**Other readings it may be judged under.**\n")
+        out += [f"- *{r['label']}* ({r['kind']}): {r['rule']}" for r in e["readings"]]
+        out.append("")
+    out.append("**The rule.** " + _rule(RULES[cid]) + "\n")
+    return out
+
+
 def render() -> str:
+    """docs/claims.md: the introduction, then each section's claims from the table
+    (:mod:`prlib.paper.claims.table`) and its findings, in the table's order."""
+    from .table import FINDINGS_TABLE, TABLE
+
+    rule_hashes()  # the section modules register their rules
     parts = [INTRO]
-    shown = set()
     for mod_name, nb in SECTIONS.items():
-        try:
-            mod = importlib.import_module(f"prlib.paper.claims.{mod_name}")
-        except ModuleNotFoundError:
-            continue
-        ids = [c for c in [*CLAIMS, *FINDINGS] if hasattr(mod, c.lower())]
-        if not ids:
+        mod = importlib.import_module(f"prlib.paper.claims.{mod_name}")
+        claims = [c for c, e in TABLE.items() if e["module"] == mod_name]
+        found = [c for c, e in FINDINGS_TABLE.items() if e["module"] == mod_name]
+        if not claims and not found:
             continue
         head = (inspect.getdoc(mod) or "").strip()
         parts.append(f"## {head.splitlines()[0] if head else mod_name}\n")
         rest = "\n".join(head.splitlines()[1:]).strip()
         if rest:
             parts.append(rest + "\n")
-        for cid in ids:
-            fn = getattr(mod, cid.lower())
-            if cid in CLAIMS:
-                section, figure, words, paper = CLAIMS[cid]
-            else:
-                (section, figure, words), paper = FINDINGS[cid], "—"
-            parts.append(f'<a id="{cid.lower()}"></a>\n\n### {cid} · {figure} ({section})\n')
-            parts.append(f"**The claim.** {words}  \n**The paper's value.** {paper}  \n"
-                         f"**Checked in** `notebooks/{nb}.ipynb`, by `prlib.paper.claims.{mod_name}.{fn.__name__}`.\n")
-            parts.append("**The rule.** " + _rule(fn) + "\n")
-            shown.add(cid)
-    missing = [c for c in CLAIMS if c not in shown]
-    if missing:
-        parts.append("## Not yet checked\n\n" + ", ".join(missing) + "\n")
+        for cid in claims:
+            parts += _claim_doc(cid, TABLE[cid])
+        for fid in found:
+            e, fn = FINDINGS_TABLE[fid], getattr(mod, fid.lower())
+            parts.append(f'<a id="{fid.lower()}"></a>\n\n### {fid} · {e["figure"]} ({e["section"]})\n')
+            parts.append(f"**The finding.** {e['statement']}  \n"
+                         f"**Checked in** `notebooks/{e['notebook']}.ipynb`, by "
+                         f"`prlib.paper.claims.{mod_name}.{fn.__name__}`.\n")
+            parts.append("**How it is measured.** " + (inspect.getdoc(fn) or "").strip() + "\n")
     assert set(VERDICTS) >= {"reproduced", "premises not met"}
     return "\n".join(parts).rstrip() + "\n"
 

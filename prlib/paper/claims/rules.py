@@ -339,20 +339,6 @@ def judge(readings: dict) -> dict:
     return out
 
 
-def note(j: dict) -> str:
-    """The verdict's note for the evidence: which parts fail or are inconclusive, or the
-    other reading it holds under."""
-    if j["verdict"] == ANOTHER:
-        r = j["reading"]
-        return f"holds under {r['label']} ({r['kind']})"
-    bad = [(p["part"], _word(p["holds"])) for p in j["parts"] if p["holds"] is not True]
-    if not bad:
-        return ""
-    good = [p["part"] for p in j["parts"] if p["holds"] is True]
-    return ("; ".join(f"{n}: {w}" for n, w in bad)
-            + (f"; holds: {', '.join(good)}" if good and j["verdict"] == PARTIAL else ""))
-
-
 def model_reading(label: str) -> dict | None:
     """``"w_omega=greedy"`` -> {"w_omega": "greedy"} (a Readings field and its value)."""
     if "=" not in label:

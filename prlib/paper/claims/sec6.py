@@ -47,7 +47,6 @@ def _c1(data) -> dict:
     whole, end = data["whole"], data["end"]
     j = judge(_c1_readings(data))
     return judged("C1", j, {"whole_run": whole.mean(), "end": end.mean(), "threshold": C1_MAX},
-                  f"random: mean gain {_iv(whole)} over all episodes, {_iv(end)} at the end (95 % intervals)",
                   ours=_iv(end), data=data, runs=len(end))
 
 
@@ -72,7 +71,6 @@ def _c2(data) -> dict:
     parts = j["parts"]
     return judged("C2", j, {"start": start.mean(), "end": end.mean(), "end_std": end.std(), "band": C2_BAND,
                             "rise": parts[1]["value"], "rise_interval": parts[1]["interval"]},
-                  f"1-greedy rises from {_iv(start)} to {_iv(end)} (95 % intervals)",
                   ours=_iv(end), data=data, runs=len(end))
 
 
@@ -104,9 +102,6 @@ def _c3(data) -> dict:
     d_end, d_all = j["parts"][0], j["parts"][1]
     return judged("C3", j, {"end_diff": d_end["value"], "end_interval": d_end["interval"],
                             "whole_diff": d_all["value"], "whole_interval": d_all["interval"], "margin": m},
-                  f"Boltzmann − 1-greedy: {d_end['value']:+.3f} [{d_end['interval'][0]:+.3f}, "
-                  f"{d_end['interval'][1]:+.3f}] at the end, {d_all['value']:+.3f} [{d_all['interval'][0]:+.3f}, "
-                  f"{d_all['interval'][1]:+.3f}] over the whole run (95 % Welch intervals; margin ±{m:g})",
                   ours=f"{d_end['value']:+.3f} [{d_end['interval'][0]:+.3f}, {d_end['interval'][1]:+.3f}]",
                   data=data, runs=len(b_end))
 
@@ -138,7 +133,6 @@ def _c4(data) -> dict:
     j = judge(_c4_readings(data))
     runner = max(others, key=lambda s: ends[s].mean())
     return judged("C4", j, {"end": {s: e.mean() for s, e in ends.items()}},
-                  f"end means: ε-greedy {_iv(ends['egreedy'])}, best other {runner} {_iv(ends[runner])}",
                   ours=f"ε-greedy {ends['egreedy'].mean():.3f} vs {runner} {ends[runner].mean():.3f}",
                   data=data, runs=len(ends["egreedy"]))
 

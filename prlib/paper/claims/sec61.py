@@ -46,9 +46,6 @@ def _c5(data) -> dict:
     return judged("C5", j, {"runs_per_step": n, "max_z": max_z, "past_first_steps_min": first.min(),
                             "new_last_steps_min": last.min(), "past_h1": float(data["fixed:past_h1"]),
                             "new_h_last": float(data["fixed:new_h_last"])},
-                  f"{n} measured episodes per step: action frequencies within {max_z:.1f} σ "
-                  f"of the formula (limit {C5_Z:g}); past policy ≥ {first.min():.3f} in steps 1-{k}, "
-                  f"new policy ≥ {last.min():.3f} in the last {k}",
                   ours=f"past ≥ {first.min():.2f} first, new ≥ {last.min():.2f} last", data=data)
 
 

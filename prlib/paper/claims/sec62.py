@@ -71,9 +71,7 @@ def _c6(data) -> dict:
     v = per[labels[0]]
     j = judge(_c6_readings(data))
     meas = {lib: {"early": spread(v[f"{lib}:early"]), "end": spread(v[f"{lib}:end"])} for lib in ("L2", "L3")}
-    ev = "; ".join(f"{lib}: {_iv(v[f'{lib}:early'])} in episodes {FIG4_EARLY[0] + 1}-{FIG4_EARLY[1]}, "
-                   f"{_iv(v[f'{lib}:end'])} at the end" for lib in ("L2", "L3"))
-    return judged("C6", j, meas, ev + " (95 % intervals)",
+    return judged("C6", j, meas,
                   ours=", ".join(f"{lib} {meas[lib]['early']['mean']:.2f} / {meas[lib]['end']['mean']:.2f}"
                                  for lib in meas), data=data, runs=len(v["L2:end"]))
 
@@ -105,8 +103,6 @@ def _c7(data) -> dict:
     d, (lo, hi) = like["value"], like["interval"]
     return judged("C7", j, {"W_L1": spread(l1), "W_1greedy": spread(g1), "diff": d, "interval": [lo, hi],
                             "margin": m, "end_L1": spread(e1), "end_1greedy": spread(eg)},
-                  f"gain over all K episodes: L1 {_iv(l1)} vs 1-greedy {_iv(g1)} (difference {d:+.3f} "
-                  f"[{lo:+.3f}, {hi:+.3f}], margin ±{m:g}); at the end {e1.mean():.3f} vs {eg.mean():.3f}",
                   ours=f"L1 − 1-greedy {d:+.3f} [{lo:+.3f}, {hi:+.3f}]", data=data, runs=len(l1))
 
 
@@ -169,12 +165,9 @@ def _c8(data) -> dict:
                      "W_omega_500": spread(v["W_omega_500"])}
         if "greedy_500" in v:
             meas[lab]["greedy_gain_500"] = spread(v["greedy_500"])
-    ev = "; ".join(f"[{lab}] W₂, W₃, W₄ settle at ≤ {np.asarray(per[lab]['W234_settled']).mean(axis=0).max():.3f}, "
-                   f"W₅ ends at {_iv(per[lab]['W5_final'])}, W_Ω at episode 500 = {_iv(per[lab]['W_omega_500'])}"
-                   + (f" (greedy gain of Π_Ω: {_iv(per[lab]['greedy_500'])})" if "greedy_500" in per[lab] else "")
-                   for lab in labels)
+
     o = per[own]
-    return judged("C8", j, meas, ev + " (95 % intervals)",
+    return judged("C8", j, meas,
                   ours=f"W₂₋₄ ≤ {np.asarray(o['W234_settled']).mean(axis=0).max():.3f}, W₅ {_iv(o['W5_final'])}, "
                        f"W_Ω(500) " + " / ".join(f"{np.mean(per[lab]['W_omega_500']):.3f}" for lab in labels)
                        + (f", greedy gain {_iv(o['greedy_500'])}" if greedy else ""),
@@ -235,12 +228,9 @@ def _c9(data) -> dict:
                   "omega_from_median": float(np.median(v["omega_from"])), "P_omega_final": spread(v["P_omega_final"]),
                   "runs_P_omega_final_above_0.99": int((np.asarray(v["P_omega_final"]) > C9_ONE).sum()),
                   "runs": int(len(v["P_omega_final"]))} for lab, v in per.items()}
-    ev = "; ".join(f"[{lab}] P(Π₅) peaks at {_iv(v['P5_peak'])}, P(Π₂,₃,₄) end ≤ "
-                   f"{np.mean(v['P234_final']):.4f}, P(Π_Ω) the largest from episode {np.median(v['omega_from']):.0f} "
-                   f"(median over runs) and ends at {np.mean(v['P_omega_final']):.4f} (above 0.99 in "
-                   f"{meas[lab]['runs_P_omega_final_above_0.99']} of {meas[lab]['runs']} runs)" for lab, v in per.items())
+
     o = per[labels[0]]
-    return judged("C9", j, meas, ev, ours=f"P(Π_Ω) largest from {np.median(o['omega_from']):.0f} (median), "
+    return judged("C9", j, meas, ours=f"P(Π_Ω) largest from {np.median(o['omega_from']):.0f} (median), "
                   f"ends {np.mean(o['P_omega_final']):.3f}", data=data, runs=len(o["P_omega_final"]))
 
 
@@ -358,13 +348,3 @@ def lockin_table(lockins: dict):
                          "W₅": f"{lk.W_final[sel, 4].mean():.3f}" if sel.any() else "",
                          "greedy gain of final Q": f"{lk.greedy_gain[sel].mean():.3f}" if sel.any() else ""})
     return frame(rows, ["reading", "runs"])
-
-
-def table(records: list[dict]):
-    """C6-C9: the paper's value beside ours and the verdict (from :func:`check`'s records),
-    each part's outcome, and the verdict under each reading."""
-    from . import show
-
-    df = show(records)
-    df["readings"] = [", ".join(f"{k}: {v}" for k, v in r.get("verdicts", {}).items()) for r in records]
-    return df

@@ -116,9 +116,7 @@ def _c10(data) -> dict:
     own = per[labels[0]]
     ds = sorted(float(k.split(":")[1]) for k in own if k.startswith("size:"))
     meas = {lab: {"final_size": {f"{d:g}": spread(per[lab][f"size:{d:g}"]) for d in ds}} for lab in labels}
-    ev = "; ".join(f"[{lab}] final sizes " + ", ".join(f"δ={d:g}: {_iv(per[lab][f'size:{d:g}'], 1)}" for d in ds)
-                   for lab in labels)
-    return judged("C10", j, meas, ev, ours=" / ".join(f"{np.mean(own[f'size:{d:g}']):.1f}" for d in ds)
+    return judged("C10", j, meas, ours=" / ".join(f"{np.mean(own[f'size:{d:g}']):.1f}" for d in ds)
                   + f" (δ = 0.25: {_iv(own['size:0.25'], 1)})", data=data, runs=len(own["size:0.25"]))
 
 
@@ -146,11 +144,7 @@ def _c11(data) -> dict:
     meas = {lab: {"rooms": rooms, **{k: spread(v) for k, v in per[lab].items()}} for lab in labels}
     shown = {k[len("fixed:shown_"):]: int(v) for k, v in data.items() if k.startswith("fixed:shown_")}
     meas["shown_execution"] = shown
-    ev = "; ".join(f"[{lab}] rooms with exactly one core-policy {_iv(v['one'], 1)} of {rooms} (none "
-                   f"{np.mean(v['none']):.1f}, several {np.mean(v['several']):.1f})" for lab, v in per.items())
-    ev += (f"; execution {shown['execution']}: {shown['one']} one, {shown['none']} none, "
-           f"{shown['several']} several")
-    return judged("C11", j, meas, ev, ours=f"{np.mean(per[labels[0]]['one']):.1f} of {rooms} rooms: one "
+    return judged("C11", j, meas, ours=f"{np.mean(per[labels[0]]['one']):.1f} of {rooms} rooms: one "
                   f"({_iv(per[labels[0]]['one'], 1)})", data=data, runs=len(per[labels[0]]["one"]))
 
 
@@ -196,11 +190,10 @@ def _c12(data) -> dict:
     j = judge(_c12_readings(data))
     meas = {lab: {"end": {f"{d:g}": spread(per[lab][f"end:{d:g}"]) for d in (0.0, *HIGH)},
                   "start": {f"{d:g}": spread(per[lab][f"start:{d:g}"]) for d in HIGH}} for lab in labels}
-    ev = "; ".join(f"[{lab}] end gain " + ", ".join(f"δ={d:g}: {_iv(per[lab][f'end:{d:g}'])}" for d in (0.0, *HIGH))
-                   for lab in labels)
+
     own = per[labels[0]]
     high = [np.mean(own[f"end:{d:g}"]) for d in HIGH]
-    return judged("C12", j, meas, ev + " (95 % intervals)",
+    return judged("C12", j, meas,
                   ours=f"δ ≥ 0.25: {min(high):.3f}–{max(high):.3f}; δ = 0: {_iv(own['end:0'])}",
                   data=data, runs=len(own["end:0"]))
 
@@ -250,11 +243,7 @@ def _c13(data) -> dict:
                      "ratio": {s: float(np.mean(per[lab]["plpr"]) / v.mean()) for s, v in level.items()}}
                for lab in labels}}
     ratios = [np.mean(own["plpr"]) / v.mean() for v in level.values()]
-    ev = ("from scratch: " + ", ".join(f"{s} {_iv(v)}" for s, v in level.items())
-          + "; " + "; ".join(f"[{lab}] PLPR end level {_iv(per[lab]['plpr'])}, δ=0 end {_iv(per[lab]['end0'])}; "
-                             "ratio to " + ", ".join(f"{s} {meas[lab]['ratio'][s]:.2f}" for s in names)
-                             for lab in labels))
-    return judged("C13", j, meas, ev, ours=f"scratch {min(v.mean() for v in level.values()):.3f}–"
+    return judged("C13", j, meas, ours=f"scratch {min(v.mean() for v in level.values()):.3f}–"
                   f"{max(v.mean() for v in level.values()):.3f}; PLPR ≥ {min(ratios):.2f}×", data=data,
                   runs=len(own["plpr"]))
 

@@ -152,9 +152,10 @@ class Structure(Result):
 
 def reuse_gains(run: PLPRRun, d: int, e: int, seeds, episodes: int, q: QParams, reuse: ReuseParams,
                 readings, chunk: int = 2048) -> np.ndarray:
-    """The reuse gain (Definition 4) of every member of the final library (d, e) on every
-    task of the run: the mean gain of ``episodes`` one-episode pi-reuse episodes from Q = 0
-    (alpha = 0 keeps Q = 0: each episode is a fresh one-episode run).  (members x tasks)"""
+    """A reuse gain of every member of the final library (d, e) on every task of the run,
+    under another θ than the paper's runs (Definition 4's W_i^θ depends on θ = (K, H, ψ, υ)):
+    the mean gain of ``episodes`` one-episode pi-reuse episodes from Q = 0 (alpha = 0 keeps
+    Q = 0: each episode is a fresh one-episode run).  (members x tasks)"""
     lib = run.library(d, e)
     dom = run.domain
     n, nt = len(lib), len(run.goals)
