@@ -70,12 +70,15 @@ def claim(cid: str, measured: dict, verdict: str, evidence: str, ours: str = "",
         raise ValueError(f"parts: {cid} is the paper's claim; its verdict needs its parts")
     if (verdict == "reproduced under another reading") != (reading is not None):
         raise ValueError("reading: a verdict under another reading names it, and only then")
-    rec = fit({"id": cid, "section": section, "figure": figure, "claim": words, "paper": paper,
-               "ours": str(ours), "verdict": verdict, "evidence": str(evidence or ""),
-               **({"parts": _plain(parts)} if parts is not None else {}),
-               **({"reading": _plain(reading)} if reading is not None else {})})
+    rec = {"id": cid, "section": section, "figure": figure, "claim": words, "paper": paper,
+           "ours": str(ours), "verdict": verdict, "evidence": ""}
     if runs is not None:
         rec["runs"] = int(runs)
+    if parts is not None:
+        rec["parts"] = _plain(parts)
+    if reading is not None:
+        rec["reading"] = _plain(reading)
+    fit(rec, str(evidence or ""))
     rec["measured"] = _plain(measured)
     if readings is not None:
         rec["readings"] = {str(k): bool(v) for k, v in readings.items()}
@@ -100,19 +103,20 @@ def judged(cid: str, j: dict, measured: dict, ours: str, data: dict | None = Non
     return rec
 
 
-def fit(rec: dict) -> dict:
-    """A record's ``evidence`` written from its parts, or cut to fit in
-    :data:`prlib.paper.claims.evidence.LIMIT` characters; a longer text the record was
-    given is kept whole, clause by clause, in ``details``."""
+def fit(rec: dict, given: str = "") -> dict:
+    """A record's ``evidence``: written from its parts, else ``given``; a ``given`` text that
+    is longer than :data:`prlib.paper.claims.evidence.LIMIT` characters, or that stands
+    beside the parts, is kept whole, clause by clause, in ``details``."""
     from .evidence import LIMIT, clauses, short, summary
 
-    text = rec.get("evidence", "")
     if rec.get("parts"):
         rec["evidence"] = summary(rec["parts"], rec.get("reading"))
-        if text:
-            rec["details"] = clauses(text)
-    elif len(text) > LIMIT:
-        rec["evidence"], rec["details"] = short(text), clauses(text)
+        if given:
+            rec["details"] = clauses(given)
+    else:
+        rec["evidence"] = short(given)
+        if len(given) > LIMIT:
+            rec["details"] = clauses(given)
     return rec
 
 
@@ -175,13 +179,16 @@ def merge() -> list[dict]:
     """Merge every section into ``<figures>/claims.json`` (in :func:`order_key`'s order),
     their key numbers into ``<figures>/numbers.json`` and their per-run values into
     ``<figures>/runs.npz``."""
+    from .evidence import LIMIT
+
     records, numbers, runs = {}, {}, {}
     for f in sorted(sections_dir().glob("*.json")):
         if f.name.endswith(".numbers.json"):
             numbers.update(json.loads(f.read_text()))
             continue
         for r in json.loads(f.read_text()):
-            records[r["id"]] = r if r.get("details") else fit(r)
+            # a section written before its evidence was fitted (notebook 08's, own target)
+            records[r["id"]] = fit(r, r["evidence"]) if len(r["evidence"]) > LIMIT else r
     for f in sorted(sections_dir().glob("*.runs.npz")):
         with np.load(f, allow_pickle=False) as z:
             runs.update({k: z[k] for k in z.files})
