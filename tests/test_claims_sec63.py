@@ -232,7 +232,8 @@ def test_numbers_by_hand():
 def test_tables_have_the_papers_values_beside_ours():
     runs = {"default": run(), "w_omega=greedy": run()}
     t7 = v.table(runs, figure="7")
-    assert list(t7.columns) == ["paper", "default", "w_omega=greedy"] and t7.loc["0.25", "paper"].startswith("≈ 14")
+    assert list(t7.columns) == ["paper", "default", "w_omega=greedy"] and t7.loc["0.25", "paper"].startswith("around 14")
+    assert t7.loc["1", "paper"] == "almost all the learned policies"  # Sec. 6.3: no number
     assert t7.loc["1", "default"] == "48.0 ± 0.0"
     assert v.table(runs, figure="8").loc["exactly one", "default"] == "14.0 ± 0.0"
     assert v.table(runs, figure="9a").loc["0", "end (default)"] == "0.160 ± 0.011"

@@ -115,7 +115,7 @@ def test_the_terminal_list_fits_in_100_columns_and_names_each_claim_once():
     paper, decided = records(COMMITTED[0]), records(COMMITTED[1]) if COMMITTED[1].exists() else None
     lines = evidence.terminal(paper, decided).splitlines()
     assert all(len(line) <= 100 for line in lines)
-    assert [line.split()[0] for line in lines] == [r["id"] for r in paper]
+    assert [line.split()[0] for line in lines if not line.startswith(" ")] == [r["id"] for r in paper]
 
 
 def test_the_readme_block_is_the_rendered_one_if_there_is_one():

@@ -181,16 +181,21 @@ def readme_table(paper: list[dict], decided: list[dict] | None) -> str:
 
 def terminal(paper: list[dict], decided: list[dict] | None, width: int = 100) -> str:
     """The verdicts as a short list for a terminal, each line at most ``width`` columns:
-    the id, the 100-run verdict (the reading it holds under) and the 10-run one."""
+    the id, the 100-run verdict (and the reading it holds under), then the 10-run verdict
+    where it differs (on the next line, indented, where the line would be too long).  A
+    record the 100-run run has not is marked "(10 runs)"."""
     by100 = {r["id"]: r for r in decided or []}
     out = []
     for r10 in paper:
-        r = by100.get(r10["id"])
-        v = (r or r10)["verdict"]
-        if (r or r10).get("reading"):
-            v += f" ({(r or r10)['reading']['label']})"
-        line = f"{r10['id']:<6} {v}" + ("" if r is None else f" · 10 runs: {r10['verdict']}")
-        if r is None and r10["verdict"] != "finding":
-            line += " (10 runs)"
-        out.append(line if len(line) <= width else line[:width - 1] + "…")
+        r = by100.get(r10["id"], r10)
+        line = f"{r10['id']:<6} {r['verdict']}" + (f" ({r['reading']['label']})" if r.get("reading") else "")
+        more = ""
+        if r is r10:
+            more = "" if r10["verdict"] == "finding" else " (10 runs)"
+        elif r10["verdict"] != r["verdict"]:
+            more = f"; at 10 runs: {r10['verdict']}"
+        if len(line + more) <= width:
+            out.append(line + more)
+        else:  # the 10-run verdict on a line of its own, under the verdict
+            out += [line[:width], " " * 7 + more.lstrip("; ")]
     return "\n".join(out)

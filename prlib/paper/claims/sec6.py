@@ -158,14 +158,14 @@ def numbers(res, curve: str = "window", per_run: bool = False) -> dict:
     return {f"fig2_end_{name[s]}": mean_se(_windows(res.of(s), curve)[0], per_run) for s in res.strategies}
 
 
-def table(res):
+def table(res, curve: str = "window"):
     """Fig. 2's numbers beside the paper's: mean ± std over runs of each run's window mean."""
     from . import frame
 
     paper = {"random": "≈ 0", "1-greedy": "≈ 0.1", "egreedy": "highest", "boltzmann": "≈ 1-greedy"}
     rows = []
     for s in res.strategies:
-        end, start, whole = _windows(res.of(s))
+        end, start, whole = _windows(res.of(s), curve)
         rows.append({"strategy": s, "paper (end)": paper[s], "start": f"{start.mean():.3f} ± {start.std():.3f}",
                      "end": f"{end.mean():.3f} ± {end.std():.3f}", "whole run": f"{whole.mean():.3f}"})
     return frame(rows, "strategy")

@@ -303,7 +303,7 @@ def reuse_gain_table(rg):
     return frame([{"policy": f"Π{i + 1}", "reuse gain W_i": _ms(w)} for i, w in enumerate(rg.W)], "policy")
 
 
-def fig4_table(res, scratch, alt=None, nu=None, nu_alt=None):
+def fig4_table(res, scratch, alt=None, nu=None, nu_alt=None, curve: str = "window"):
     """Fig. 4's numbers beside the paper's: each run's mean gain over episodes 401-500, over
     the last K/10 and over all K, mean ± std over runs; ``alt`` the upsilon = ``nu_alt`` runs."""
     paper = {"L1": "≈ 1-greedy", "L2": "> 0.1 / > 0.25", "L3": "> 0.1 / > 0.25", "1-greedy": "—"}
@@ -312,7 +312,7 @@ def fig4_table(res, scratch, alt=None, nu=None, nu_alt=None):
         sets += [(lib, alt.of(lib), nu_alt) for lib in ("L1", "L2", "L3")]
     rows = []
     for lib, g, v in sets:
-        e, f = _early_end(g)
+        e, f = _early_end(g, curve)
         rows.append({"library": lib, "υ": "—" if v is None else f"{v:g}", "paper": paper[lib] if v in (None, nu) else "",
                      "episodes 401-500": _ms(e), "end": _ms(f), "all": _ms(g.mean(axis=1))})
     return frame(rows, ["library", "υ"])

@@ -315,7 +315,7 @@ def _ms(x, digits: int = 3) -> str:
     return f"{x.mean():.{digits}f} ± {x.std():.{digits}f}"
 
 
-def table(runs: dict, scratch=None, figure: str = "7", shown_execution: int = 0):
+def table(runs: dict, scratch=None, figure: str = "7", shown_execution: int = 0, curve: str = "window"):
     """Ours beside the paper's value, for one ``figure`` ("7", "8", "9a", "9b"): mean ± std
     over executions, one column per reading of ``runs`` where the readings matter."""
     import pandas as pd
@@ -323,7 +323,8 @@ def table(runs: dict, scratch=None, figure: str = "7", shown_execution: int = 0)
     _check_runs(runs)
     own_label, own = next(iter(runs.items()))
     if figure == "7":
-        paper = {0.0: "1", 0.25: "≈ 14 (15 rooms)", 0.5: "grows", 0.75: "grows", 1.0: "≈ 50 (almost all)"}
+        paper = {0.0: "only 1", 0.25: "around 14 (15 rooms)", 0.5: "increases", 0.75: "increases",
+                 1.0: "almost all the learned policies"}
         rows = [{"δ": f"{d:g}", "paper": paper.get(float(d), ""),
                  **{k: _ms(r.final_size(r.index(d)), 1) for k, r in runs.items()}} for d in sorted(own.deltas)]
         return frame(rows, "δ")
@@ -338,18 +339,18 @@ def table(runs: dict, scratch=None, figure: str = "7", shown_execution: int = 0)
         return frame(rows, "rooms holding")
     if figure == "9a":
         paper = {0.0: "≈ 0.16", **{d: "> 0.2, alike" for d in HIGH}}
-        rows = [{"δ": f"{d:g}", "paper": paper.get(float(d), ""), f"start ({own_label})": _ms(_start(own.gains(own.index(d)))),
-                 **{f"end ({k})": _ms(_end(r.gains(r.index(d)))) for k, r in runs.items()}} for d in sorted(own.deltas)]
+        rows = [{"δ": f"{d:g}", "paper": paper.get(float(d), ""), f"start ({own_label})": _ms(_start(own.gains(own.index(d)), curve)),
+                 **{f"end ({k})": _ms(_end(r.gains(r.index(d)), curve)) for k, r in runs.items()}} for d in sorted(own.deltas)]
         return frame(rows, "δ")
     if figure == "9b":
         if scratch is None:
             raise ValueError("scratch: Fig. 9(b)'s table needs the from-scratch result")
-        plpr_level = _plpr_end(own).mean()
+        plpr_level = _plpr_end(own, curve).mean()
         rows = [{"": f"from scratch: {s}", "paper": "≈ 0.12", f"ours ({own_label})": _ms(scratch.of(str(s)).mean(axis=1)),
                  "PLPR level / this": f"{plpr_level / scratch.of(str(s)).mean():.2f}"} for s in scratch.strategies]
         rows.append({"": "PLPR, δ ≥ 0.25 (end)", "paper": "> 0.2 (≈ 2 × scratch)",
-                     f"ours ({own_label})": _ms(_plpr_end(own)), "PLPR level / this": ""})
+                     f"ours ({own_label})": _ms(_plpr_end(own, curve)), "PLPR level / this": ""})
         rows.append({"": "PLPR, δ = 0 (end)", "paper": "≈ 0.16 (> scratch)",
-                     f"ours ({own_label})": _ms(_end(own.gains(own.index(0.0)))), "PLPR level / this": ""})
+                     f"ours ({own_label})": _ms(_end(own.gains(own.index(0.0)), curve)), "PLPR level / this": ""})
         return frame(rows, "")
     raise ValueError(f"figure: must be one of '7', '8', '9a', '9b', got {figure!r}")

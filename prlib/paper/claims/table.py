@@ -291,7 +291,7 @@ TABLE = {
         "constants": {"EQ_MARGIN": 0.03},
     },
     "C8": {
-        "section": "Sec. 6.2", "figure": "Fig. 5a", "notebook": "03_reuse_gain_prq", "module": "sec62",
+        "section": "Sec. 6.2", "figure": "Fig. 5", "notebook": "03_reuse_gain_prq", "module": "sec62",
         "words": "After a few episodes, W_2, W_3 and W_4 stabilize below 0.05. However, W_5 increases up "
                  "to 0.15 … W_Ω … achieving a value higher than 0.3 by iteration 500",
         "quantity": "the reuse gains W₂ … W₅ and W_Ω of PRQ-Learning reusing L3",
@@ -309,7 +309,7 @@ TABLE = {
         "constants": {"C8_SETTLED": 100, "C8_LOW": 0.05, "C8_W5": (0.1, 0.2), "C8_OMEGA": 0.3},
     },
     "C9": {
-        "section": "Sec. 6.2", "figure": "Fig. 5b", "notebook": "03_reuse_gain_prq", "module": "sec62",
+        "section": "Sec. 6.2", "figure": "Fig. 5", "notebook": "03_reuse_gain_prq", "module": "sec62",
         "words": "all the past policies have the same probability of being chosen (0.2) … the probability "
                  "of Π_5 grows. For the other past policies, the probability decreases down to 0 … after "
                  "400 iterations, its bigger than the rest … it achieves the value of 1",
