@@ -1,13 +1,16 @@
-"""The paper's claims and their verdicts, one module per section:
+"""The paper's claims and their verdicts.
+
+Every claim and finding is defined once, in :mod:`prlib.paper.claims.table` (the paper's
+words, what is measured, the parts and their tests, the other readings, the rule and its
+constants).  The section modules measure what the parts read and judge them:
 
 * :mod:`prlib.paper.claims.sec6`  C1-C4 (Fig. 2)       · :mod:`prlib.paper.claims.sec61` C5 (Fig. 3)
 * :mod:`prlib.paper.claims.sec62` C6-C9 (Figs. 4, 5)   · :mod:`prlib.paper.claims.sec63` C10-C13 (Figs. 7-9)
 * :mod:`prlib.paper.claims.sec52` C14, C15 (Theorems 1-3) · :mod:`prlib.paper.claims.beyond` B1, B2, ... (ours)
 
-Each claim is one function whose docstring states its rule, fixed from the
-paper's words before the result was seen; :func:`prlib.paper.claims.rules.judge`
-applies a rule under each reading.  docs/claims.md lists them all.  A
-notebook writes its records with :func:`write_section`; ``make reproduce``
+:func:`prlib.paper.claims.rules.judge` turns the parts into a verdict under each reading,
+:mod:`prlib.paper.claims.evidence` writes the evidence; docs/claims.md is generated from
+the table.  A notebook writes its records with :func:`write_section`; ``make reproduce``
 merges them into ``figures/claims.json`` (:func:`merge`).
 """
 from __future__ import annotations
@@ -21,6 +24,7 @@ import numpy as np
 from ..paths import figures_dir
 from ...results import save_json
 from ...tables import frame  # noqa: F401  (the claims modules show their tables through it)
+from .table import FINDINGS_TABLE, TABLE
 
 #: The verdicts (docs/claims.md defines each).  The first five follow from a claim's parts
 #: (:func:`prlib.paper.claims.rules.judge`); "premises not met": a theorem whose premises do not hold
@@ -28,48 +32,12 @@ from ...tables import frame  # noqa: F401  (the claims modules show their tables
 VERDICTS = ("reproduced", "partially reproduced", "not reproduced", "inconclusive",
             "reproduced under another reading", "premises not met", "finding")
 
-#: id -> (section, figure, the paper's words, the paper's value in short).
-CLAIMS = {
-    "C1": ("Sec. 6", "Fig. 2", "Acting randomly, the average gain stays almost 0.", "≈ 0"),
-    "C2": ("Sec. 6", "Fig. 2", "Fully greedy (1-greedy) rises slowly, to almost 0.1.", "≈ 0.1"),
-    "C3": ("Sec. 6", "Fig. 2", "Boltzmann offers no significant improvement (over 1-greedy).",
-           "Boltzmann ≈ 1-greedy"),
-    "C4": ("Sec. 6", "Fig. 2", "ε-greedy gives the highest average gain at the end of learning.",
-           "ε-greedy highest"),
-    "C5": ("Sec. 6.1", "Fig. 3", "With H = 100, ψ = 1, υ = 0.95 the past policy dominates the first "
-           "steps of an episode, and only the new policy is exploited in the last ones.",
-           "past policy first, new policy last"),
-    "C6": ("Sec. 6.2", "Fig. 4", "With a very similar policy in the library (L2 with Π₁, L3 with Π₅), "
-           "the average gain exceeds 0.1 within 500 episodes and 0.25 at the end.",
-           "> 0.1 by episode 500, > 0.25 at the end"),
-    "C7": ("Sec. 6.2", "Fig. 4", "With no similar policy (L1 = {Π₂, Π₃, Π₄}) the curve is like "
-           "learning from scratch with 1-greedy: reuse does no harm.", "L1 ≈ 1-greedy"),
-    "C8": ("Sec. 6.2", "Fig. 5", "Reusing L3: W₂, W₃, W₄ settle below 0.05 while W₅ rises to about "
-           "0.15; W_Ω passes 0.3 by episode 500.", "W₂₋₄ < 0.05, W₅ ≈ 0.15, W_Ω(500) > 0.3"),
-    "C9": ("Sec. 6.2", "Fig. 5", "P(Πᵢ) all start at 0.2; P(Π₅) grows, the other past policies go "
-           "to 0; P(Π_Ω) is the largest after about 400 episodes and then reaches 1.",
-           "P(Π_Ω) largest after ≈ 400, then 1"),
-    "C10": ("Sec. 6.3", "Fig. 7", "δ = 0 keeps one policy; δ = 0.25 keeps about 14 core-policies "
-            "(the domain has 15 rooms); the library grows with δ; δ = 1 keeps almost all 50.",
-            "1, ≈ 14, growing, ≈ 50"),
-    "C11": ("Sec. 6.3", "Fig. 8", "With δ = 0.25, most rooms hold one and only one core-policy.",
-            "most of 15 rooms: one"),
-    "C12": ("Sec. 6.3", "Fig. 9a", "For δ ∈ {0.25, 0.5, 0.75, 1} the average gain rises above 0.2, "
-            "with no significant differences among them; δ = 0 stays around 0.16.",
-            "δ ≥ 0.25: > 0.2 alike; δ = 0: ≈ 0.16"),
-    "C13": ("Sec. 6.3", "Fig. 9b", "Learning the 50 tasks from scratch, every strategy stabilises "
-            "around 0.12: PLPR nearly doubles it, and even δ = 0 beats it.",
-            "scratch ≈ 0.12; PLPR ≈ 2×"),
-    "C14": ("Sec. 5.2", "Thm. 1–2", "PLPR builds a δ-Basis-Library when PRQ-Learning is properly "
-            "executed and the reuse distance is symmetric (check each condition, and the result, "
-            "empirically).", "a δ-Basis-Library"),
-    "C15": ("Sec. 5.2", "Thm. 3", "Reusing a δ-Basis-Library, the gain on a new task is above "
-            "η δ W*_Ω.", "W_Ω > η δ W*_Ω"),
-}
+#: id -> (section, figure, the claim in one line, the paper's value), from the claims' table
+#: (:mod:`prlib.paper.claims.table`, where each claim is defined once).
+CLAIMS = {cid: (e["section"], e["figure"], e["statement"], e["paper"]) for cid, e in TABLE.items()}
 
-#: Findings of ours beyond the paper (id -> (section, figure, statement)), registered by
-#: :mod:`prlib.paper.claims.beyond`.
-FINDINGS: dict = {}
+#: Findings of ours beyond the paper (id -> (section, figure, statement)), from the table.
+FINDINGS = {fid: (e["section"], e["figure"], e["statement"]) for fid, e in FINDINGS_TABLE.items()}
 
 #: The paper's number of repetitions (Sec. 6, 6.3: "executed 10 times").
 PAPER_RUNS = 10
@@ -103,13 +71,14 @@ def claim(cid: str, measured: dict, verdict: str, evidence: str, ours: str = "",
     if (verdict == "reproduced under another reading") != (reading is not None):
         raise ValueError("reading: a verdict under another reading names it, and only then")
     rec = {"id": cid, "section": section, "figure": figure, "claim": words, "paper": paper,
-           "ours": str(ours), "verdict": verdict, "evidence": str(evidence)}
+           "ours": str(ours), "verdict": verdict, "evidence": ""}
     if runs is not None:
         rec["runs"] = int(runs)
     if parts is not None:
         rec["parts"] = _plain(parts)
     if reading is not None:
         rec["reading"] = _plain(reading)
+    fit(rec, str(evidence or ""))
     rec["measured"] = _plain(measured)
     if readings is not None:
         rec["readings"] = {str(k): bool(v) for k, v in readings.items()}
@@ -120,17 +89,34 @@ def claim(cid: str, measured: dict, verdict: str, evidence: str, ours: str = "",
     return rec
 
 
-def judged(cid: str, j: dict, measured: dict, evidence: str, ours: str, data: dict | None = None,
+def judged(cid: str, j: dict, measured: dict, ours: str, data: dict | None = None,
            runs: int | None = None) -> dict:
-    """The record of a rule judged by :func:`prlib.paper.claims.rules.judge` (``j``)."""
-    from .rules import REPRODUCED, note
+    """The record of a rule judged by :func:`prlib.paper.claims.rules.judge` (``j``); its
+    evidence is written from its parts (:func:`prlib.paper.claims.evidence.summary`)."""
+    from .rules import REPRODUCED
 
-    n = note(j)
-    rec = claim(cid, measured, j["verdict"], evidence + (f"; {n}." if n else "."), ours=ours,
+    rec = claim(cid, measured, j["verdict"], "", ours=ours,
                  readings={k: v == REPRODUCED for k, v in j["readings"].items()}, parts=j["parts"],
                  reading=j["reading"], verdicts=j["readings"], data=data, runs=runs)
     if len(j["by_reading"]) > 1:
         rec["parts_by_reading"] = j["by_reading"]
+    return rec
+
+
+def fit(rec: dict, given: str = "") -> dict:
+    """A record's ``evidence``: written from its parts, else ``given``; a ``given`` text that
+    is longer than :data:`prlib.paper.claims.evidence.LIMIT` characters, or that stands
+    beside the parts, is kept whole, clause by clause, in ``details``."""
+    from .evidence import LIMIT, clauses, short, summary
+
+    if rec.get("parts"):
+        rec["evidence"] = summary(rec["parts"], rec.get("reading"))
+        if given:
+            rec["details"] = clauses(given)
+    else:
+        rec["evidence"] = short(given)
+        if len(given) > LIMIT:
+            rec["details"] = clauses(given)
     return rec
 
 
@@ -195,6 +181,8 @@ def merge(output=None) -> list[dict]:
     """Merge every section into ``<figures>/claims.json`` (in :func:`order_key`'s order),
     their key numbers into ``<figures>/numbers.json`` and their per-run values into
     ``<figures>/runs.npz`` (``<figures>``: :func:`prlib.paper.paths.figures_dir` of ``output``)."""
+    from .evidence import LIMIT
+
     records, numbers, runs = {}, {}, {}
     figures = figures_dir(output)
     for f in sorted(sections_dir(output).glob("*.json")):
@@ -202,7 +190,8 @@ def merge(output=None) -> list[dict]:
             numbers.update(json.loads(f.read_text()))
             continue
         for r in json.loads(f.read_text()):
-            records[r["id"]] = r
+            # a section written before its evidence was fitted (notebook 08's, own target)
+            records[r["id"]] = fit(r, r["evidence"]) if len(r["evidence"]) > LIMIT else r
     for f in sorted(sections_dir(output).glob("*.runs.npz")):
         with np.load(f, allow_pickle=False) as z:
             runs.update({k: z[k] for k in z.files})
@@ -245,19 +234,23 @@ def table(records: list[dict], extra: dict | None = None, columns=("paper", "our
     return "\n".join(([f"**{note}**", ""] if note else []) + lines)
 
 
+def committed(name: str = "repetitions100") -> dict:
+    """The committed records of a published run (figures/<name>/claims.json) by id; {} if absent."""
+    from ..paths import FIGURES
+
+    f = FIGURES / name / "claims.json"
+    return {r["id"]: r for r in json.loads(f.read_text())} if f.exists() else {}
+
+
 def show(records: list[dict]):
-    """The verdicts as a small table for notebooks: paper | ours | verdict | each part's
-    outcome; at a scale other than the paper's the columns' title says so."""
-    from .rules import _word
+    """A notebook's verdict cell: prints each claim's verdict line (the 100-run verdict, the
+    strict rule's result beside a verdict under another reading, this run's own verdict and
+    the stability share: :func:`prlib.paper.claims.evidence.verdict_line`) and returns the
+    evidence table, one row per part (part, test, value, 95 % interval, holds)."""
+    from .evidence import rows, verdict_line
 
-    rows = [{"id": r["id"], "paper": r.get("paper", ""), "ours": r.get("ours", ""), "verdict": r["verdict"]
-             + (f" ({r['reading']['label']}: {r['reading']['kind']})" if r.get("reading") else ""),
-             "parts": "; ".join(f"{p['part']}: {_word(p['holds'])}" for p in r.get("parts", []))}
-            for r in records]
-    df = frame(rows, "id")
-    note = scale_note(records)
-    if note:
-        import pandas as pd
-
-        df.columns = pd.MultiIndex.from_product([[note], df.columns])
-    return df
+    decided = committed()
+    for r in records:
+        print(verdict_line(r, decided.get(r["id"])))
+    table = [{"id": r["id"], **row} for r in records for row in rows(r)]
+    return frame(table, ["id", "part"]) if table else None
