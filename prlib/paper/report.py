@@ -3,8 +3,10 @@ readable in a browser without Jupyter.
 
 ``build/report/index.html`` links each notebook's page (rendered by nbconvert) and
 the API reference of the package (``api/prlib.html``, rendered by pdoc from the
-docstrings, the configuration's field docstrings among them), shows a gallery of
-every figure and the claims table (paper | ours | verdict).
+docstrings, the configuration's field docstrings among them: the algorithms first, then
+the reproduction of the paper), shows a gallery of every figure and the claims table in
+the words of every other place (:func:`prlib.paper.claims.evidence.verdict_line`: the
+100-run verdict, this run's and the stability share).
 """
 from __future__ import annotations
 
@@ -27,6 +29,27 @@ def _title(nb) -> str:
                 if line.startswith("# "):
                     return line[2:].strip()
     return "notebook"
+
+
+#: The two layers of the API reference, in the order a newcomer reads them.
+LAYERS = (("The algorithms", "prlib", ("domain", "exploration", "reuse", "library", "theory", "transfer",
+                                        "envs", "kernels", "settings", "results", "checks")),
+          ("The reproduction of the paper", "prlib.paper",
+           ("config", "experiments", "claims", "plots", "paths", "reproduce", "report", "sweep",
+            "analysis", "parameters")))
+
+
+def api_links() -> str:
+    """The API reference's entry points, the algorithms' modules before the paper's."""
+    import importlib.util
+
+    out = []
+    for title, package, names in LAYERS:
+        mods = [n for n in names if importlib.util.find_spec(f"{package}.{n}") is not None]
+        path = package.replace(".", "/")
+        items = ", ".join(f"<a href='api/{path}/{n}.html'><code>{n}</code></a>" for n in mods)
+        out.append(f"<li>{html.escape(title)} (<code>{package}</code>): {items}</li>")
+    return "<ul>" + "".join(out) + "</ul>"
 
 
 def api(out: Path) -> Path:
@@ -65,12 +88,21 @@ def build(out: Path = BUILD / "report", figures: Path = FIGURES, notebooks: Path
         dest.parent.mkdir(parents=True, exist_ok=True)
         shutil.copyfile(f, dest)
         figs.append(rel.as_posix())
+    from .claims import committed
+    from .claims.evidence import verdict_line
+
     records = json.loads((figures / "claims.json").read_text()) if (figures / "claims.json").exists() else []
+    decided = committed()  # the 100-run records: the verdict that stands
     e = html.escape
-    rows = "\n".join(
-        f"<tr><td>{e(r['id'])}</td><td>{e(r.get('figure', ''))}</td><td>{e(r.get('paper', ''))}</td>"
-        f"<td>{e(r.get('ours', ''))}</td><td class='v'>{e(r['verdict'])}</td>"
-        f"<td class='ev'>{e(r['evidence'])}</td></tr>" for r in records)
+
+    def row(r: dict) -> str:
+        d = decided.get(r["id"], r)
+        line = verdict_line(r, decided.get(r["id"])).partition(": ")[2]
+        return (f"<tr><td>{e(r['id'])}</td><td>{e(r.get('figure', ''))}</td><td>{e(r.get('paper', ''))}</td>"
+                f"<td>{e(d.get('ours', ''))}</td><td class='v'>{e(line)}</td>"
+                f"<td class='ev'>{e(d['evidence'])}</td></tr>")
+
+    rows = "\n".join(row(r) for r in records)
     links = "\n".join(f"<li><a href='{e(s)}.html'>{e(t)}</a></li>" for s, t in pages)
     gallery = "\n".join(f"<figure><a href='figures/{e(f)}'><img src='figures/{e(f)}' alt='{e(f)}'></a>"
                         f"<figcaption>{e(f)}</figcaption></figure>" for f in figs)
@@ -91,9 +123,9 @@ reinforcement learning</i>, Progress in Artificial Intelligence 2(1):13–27. Th
 the paper's scale, with every figure and the verdict of every claim.</p>
 <h2>Notebooks</h2><ol>{links}</ol>
 <p><a href='api/prlib.html'>The API reference</a> of the package (every module, function and
-configuration field, from the docstrings).</p>
+configuration field, from the docstrings):</p>{api_links()}
 <h2>Claims</h2>
-<table><tr><th>id</th><th>figure</th><th>the paper</th><th>ours</th><th>verdict</th><th>evidence</th></tr>
+<table><tr><th>id</th><th>figure</th><th>the paper</th><th>ours (100 runs where run)</th><th>verdict</th><th>evidence</th></tr>
 {rows}</table>
 <h2>Figures</h2><div class="gallery">{gallery}</div>
 </body></html>
