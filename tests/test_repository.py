@@ -42,6 +42,25 @@ def test_no_tracked_file_names_a_path_outside_the_repository():
     assert not bad, "paths outside the repository:\n  " + "\n  ".join(bad[:20])
 
 
+#: The tracker's numbers and the sessions belong in git's history, not in a tracked file
+#: (the words are split so that this file does not match itself).
+HISTORY = re.compile(r"\b" + "iss" + r"ues?\s*#?\d+|\b(?:this|last|next)\s+" + "sess" + "ion", re.I)
+
+
+def test_no_tracked_file_names_a_tracker_number_or_a_session():
+    bad = [f"{f.relative_to(ROOT)}: {m.group(0)!r}" for f in tracked()
+           if f.suffix not in (".png", ".npz") and f.is_file()
+           for m in HISTORY.finditer(f.read_text(errors="ignore"))]
+    assert not bad, "history words in tracked files:\n  " + "\n  ".join(bad[:20])
+
+
+def test_the_history_checker_sees_them():
+    for text in ("as in iss" + "ue 17", "Iss" + "ues 16-22", "iss" + "ue #4", "in this " + "session"):
+        assert HISTORY.search(text), text
+    for text in ("an issue with 2 walls", "a session of 3 runs"):
+        assert not HISTORY.search(text), text
+
+
 def test_the_checker_sees_outside_paths(tmp_path):
     assert ABSOLUTE.search("see /" + "work/shared/paper/NOTES.md")
     outside = "../" + "shared/paper/CLAIMS.md"
