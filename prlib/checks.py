@@ -116,6 +116,8 @@ def check_integers(name: str, value, low: int | None = None, high: int | None = 
         a = np.asarray(value)
     except (TypeError, ValueError):
         raise PrlibError(f"{name}: expected integers, got {show(value)}") from None
+    if a.dtype.kind == "f" and not isinstance(value, np.ndarray) and _all_ints(a.size, value):
+        a = np.asarray(value, dtype=object)  # numpy made floats of ints beyond int64: convert them exactly
     if a.dtype.kind == "O" and a.size:  # Python ints too large for int64, mixed types ...
         try:
             a = np.asarray(value, dtype=np.float64 if dtype == np.float64 else dtype)
@@ -127,7 +129,7 @@ def check_integers(name: str, value, low: int | None = None, high: int | None = 
     if a.dtype.kind == "f":
         if not np.isfinite(a).all() or not (a == np.round(a)).all():
             bad = a[~(np.isfinite(a) & (a == np.round(a)))].ravel()[0]
-            raise PrlibError(f"{name}: expected integers, got {bad!r}")
+            raise PrlibError(f"{name}: expected integers, got {float(bad)!r}")
     elif a.dtype.kind not in "iu":
         raise PrlibError(f"{name}: expected integers, got {show(value)}")
     info = np.iinfo(dtype)
@@ -137,6 +139,12 @@ def check_integers(name: str, value, low: int | None = None, high: int | None = 
         bad = a[(a < lo) | (a > hi)].ravel()[0]
         raise PrlibError(f"{name}: must be integers in [{lo}, {hi}], got {bad}")
     return np.ascontiguousarray(a, dtype=dtype)
+
+
+def _all_ints(size: int, value) -> bool:
+    """Whether every element of ``value`` (of ``size`` elements) is an int (not a bool)."""
+    items = np.asarray(value, dtype=object).ravel()
+    return size > 0 and all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) for v in items)
 
 
 def check_model(name: str, P, shape: tuple) -> np.ndarray:
