@@ -1,4 +1,5 @@
-"""Result files, seeds, validation helpers and the experiment cache."""
+"""Result files, seeds, smoothing and typed results' lookups (prlib.results), and the claim
+records and claims.json written from them."""
 import io
 import json
 import os
@@ -6,8 +7,9 @@ import os
 import numpy as np
 import pytest
 
-from prlib import checks, results
+from prlib import results
 from prlib.paper import claims, paths
+from prlib.paper.claims import rules  # noqa: F401  (a submodule: claims.rules below)
 from prlib.results import ResultFileError
 
 
@@ -20,18 +22,6 @@ def test_run_seeds_reproducible_and_distinct():
     # a run's seed does not depend on how many runs are asked for
     assert np.array_equal(results.run_seeds(7, 3), a[:3])
     assert not np.array_equal(results.run_seeds(7, 3, 1), a[:3])
-
-
-@pytest.mark.parametrize("value", [-1, 0.5, "3", None, True])
-def test_check_int_names_parameter(value):
-    with pytest.raises(ValueError, match="episodes"):
-        checks.check_int("episodes", value, 1)
-
-
-@pytest.mark.parametrize("value", [-0.1, 1.5, float("nan"), "x"])
-def test_check_float_names_parameter_and_range(value):
-    with pytest.raises(ValueError, match=r"delta: must be in \[0.0, 1.0\]|delta: expected a number"):
-        checks.check_float("delta", value, 0.0, 1.0)
 
 
 def test_npz_round_trip_bit_identical(tmp_path):
