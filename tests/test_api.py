@@ -1,78 +1,24 @@
-"""prlib as a library (issue 22): outputs where the user says, one-call answers by task,
-any map, and documentation where a user looks (help(), signatures, error messages)."""
-import inspect
+"""The public API as a researcher calls it: one-call answers by task (policy_gain,
+reuse_gain, evaluate, plpr) on any map, what help() shows of them, the one-line errors of
+a call that mixes maps, and what pip installs (every subpackage, the params files, the
+gymnasium extra)."""
 import os
 import pydoc
 import subprocess
 import sys
-from dataclasses import fields
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from prlib import reuse
-from prlib.paper import config, paths
-from prlib.paper.config import PAPER, ConfigError, QParams
+from prlib.paper import paths
+from prlib.paper.config import QParams
 from prlib.domain import OFFICE, Domain, Task, load_map
 from prlib.library import PolicyLibrary, plpr, plpr_step
 
 #: A 1 x 2 corridor: goal on the right cell, so "always East" reaches it and "always West" never.
 TWO = Domain.from_text("cc", name="two")
 EAST, WEST = np.full(TWO.n_states, 1, np.int8), np.full(TWO.n_states, 3, np.int8)
-
-
-# ---------------------------------------------------------------- outputs where the user says
-@pytest.fixture
-def elsewhere(tmp_path, monkeypatch):
-    """Stand in a folder outside the checkout, with no test redirect."""
-    monkeypatch.delenv("PRLIB_OUTPUT", raising=False)
-    monkeypatch.delenv("PRLIB_CACHE", raising=False)
-    monkeypatch.chdir(tmp_path)
-    yield tmp_path
-
-
-def test_outside_the_checkout_defaults_go_under_the_working_directory(elsewhere, capsys):
-    cfg = config.from_flat({"runs": 3})
-    out = paths.output_for(cfg)
-    assert out == paths.Output(elsewhere / "build" / paths.run_name(cfg) / "figures", "std")
-    assert paths.output_for(PAPER).folder == elsewhere / "build" / "paper" / "figures"  # never the checkout's
-    assert paths.output_for(cfg, band="ci").band == "ci" and out.band == "std"  # what its bands show
-    assert paths.cache_dir() == elsewhere / "cache"
-    assert f"figures and claims go to: {out.folder}" in capsys.readouterr().out  # printed when chosen
-
-
-def test_a_relative_output_is_relative_to_the_working_directory(elsewhere):
-    assert paths.output_for(config.from_flat({"runs": 3}), "mine").folder == elsewhere / "mine"
-    assert paths.figures_dir("other/figs") == elsewhere / "other" / "figs"
-
-
-def test_a_figure_goes_where_its_output_says(elsewhere, capsys):
-    from prlib.paper import plots
-
-    fig = plots.fig1_office_domain(OFFICE, [Task((18, 1), "omega")], name="f3.png", output="here")
-    assert (elsewhere / "here" / "f3.png").is_file()
-    out = paths.output_for(config.from_flat({"runs": 3}), "run")  # a run's output: nothing remembered
-    plots.style.save(fig, "f3b.png")
-    assert not (elsewhere / "run" / "f3b.png").exists()
-    assert (elsewhere / "build" / "session" / "figures" / "f3b.png").is_file()
-    assert "no output folder chosen" in capsys.readouterr().out
-    plots.style.save(fig, "f3c.png", out)
-    assert (elsewhere / "run" / "f3c.png").is_file()
-
-
-def test_nothing_is_written_inside_the_package(elsewhere):
-    pkg = Path(paths.__file__).parent
-    with pytest.raises(ConfigError, match="inside the installed package"):
-        paths.output_for(config.from_flat({"runs": 3}), pkg / "figures")
-
-
-def test_packaged_params_load_by_name_from_anywhere(elsewhere):
-    assert config.load("paper") == PAPER
-    assert config.load("smoke").runs == 2 and config.load("repetitions100").runs == 100
-    assert set(config.PARAMS) >= {"paper", "smoke", "repetitions100"}
-    with pytest.raises(ConfigError, match="no such params file .*paper, repetitions100, smoke"):
-        config.load("papers")
 
 
 # ---------------------------------------------------------------- one-call answers, by task
@@ -111,22 +57,7 @@ def test_plpr_returns_plain_values():
     assert type(second["gain"]) is float and second["W_greedy"] is None
 
 
-# ---------------------------------------------------------------- any map
-def test_the_map_is_a_validated_configuration_field(tmp_path):
-    assert PAPER.map == "office" and PAPER.domain is OFFICE
-    four = config.from_flat({"map": "fourrooms"})
-    assert four.domain.name == "fourrooms" and four.key != PAPER.key
-    f = tmp_path / "mine.txt"
-    f.write_text("rrr\nr-r\nrrr\n")
-    assert config.from_flat({"map": str(f)}).domain.n_rooms == 1
-    assert config.Config(map=TWO).flat()["map"] == "cc"  # a Domain keys by its cells
-    with pytest.raises(ConfigError, match=r"params: map: expected a shipped map name \(office, "):
-        config.from_flat({"map": "offices"})
-    f.write_text("rrx\n")
-    with pytest.raises(ConfigError, match="unknown symbol 'x' at row 0, column 2"):
-        config.from_flat({"map": str(f)})
-
-
+# ---------------------------------------------------------------- what help() shows
 def test_domain_repr_is_one_line_and_help_does_not_print_the_grid():
     assert repr(OFFICE) == "Domain('office', 24x21, 15 rooms)"
     rows = [r for r in OFFICE.text.splitlines() if set(r) != {"-"}]
@@ -138,42 +69,7 @@ def test_domain_repr_is_one_line_and_help_does_not_print_the_grid():
     assert Domain.from_file.__doc__ and Domain.from_text(OFFICE.text).text == OFFICE.text
 
 
-# ---------------------------------------------------------------- documentation where a user looks
-@pytest.mark.parametrize("section", [*config._SECTIONS.values(), config.Config], ids=lambda c: c.__name__)
-def test_help_of_every_section_lists_each_field_with_its_meaning_and_range(section):
-    text = pydoc.render_doc(section, renderer=pydoc.plaintext)
-    docs = config.field_docs(section)
-    for f in fields(section):
-        if f.default_factory is not dataclasses_missing():
-            continue
-        assert docs.get(f.name), f"{section.__name__}.{f.name} has no docstring"
-        assert f"{f.name} = " in text and config.allowed(f) in text
-        assert docs[f.name].split()[0] in text
-
-
-def dataclasses_missing():
-    import dataclasses
-
-    return dataclasses.MISSING
-
-
-def test_exploration_help_shows_the_epsilon_convention():
-    text = pydoc.render_doc(config.ExplorationParams, renderer=pydoc.plaintext)
-    assert "probability of the *greedy* action" in text and "a number in [0.0, 1.0]" in text
-
-
-def test_experiments_show_their_real_signature():
-    from prlib.paper.experiments import sec6_baselines, sec63_plpr
-
-    for e in (sec63_plpr.plpr, sec63_plpr.scratch, sec6_baselines.fig2):
-        assert str(inspect.signature(e)) == "(cfg, refresh: 'bool' = False, map: 'str | None' = None)"
-
-
-def test_with_readings_lists_the_readings():
-    with pytest.raises(ConfigError, match="unknown reading 'walls'; the readings are wall, gain"):
-        PAPER.with_readings(walls="endpoint")
-
-
+# ---------------------------------------------------------------- one-line errors, installation
 def test_import_envs_without_gymnasium_says_which_extra(tmp_path):
     block = ("import sys\n"
              "class B:\n"
@@ -186,16 +82,6 @@ def test_import_envs_without_gymnasium_says_which_extra(tmp_path):
                        env={**os.environ, "PYTHONPATH": str(paths.ROOT)})
     assert r.returncode != 0
     assert r.stderr.strip().splitlines()[-1].endswith("pip install 'prlib[envs]' (or pip install gymnasium)")
-
-
-def test_a_notebook_refuses_a_setting_it_does_not_declare():
-    """The parameters cell annotates its settings (runs: int = 10); papermill's -p for any
-    other key lands unannotated in the namespace and is refused in one line."""
-    ns = {"runs": 10, "output": "", "__annotations__": {"runs": int, "output": str}}
-    assert config.from_namespace(ns) == PAPER
-    with pytest.raises(ConfigError, match=r"^notebook parameters: this notebook does not read 'episodes'; "
-                                          r"its settings are runs \(and output\)$"):
-        config.from_namespace({**ns, "episodes": 200})
 
 
 def test_a_library_of_another_map_is_refused_in_one_line():
@@ -221,24 +107,3 @@ def test_pyproject_lists_every_package_and_ships_the_params():
     pkgs = {".".join(p.parent.relative_to(paths.ROOT).parts) for p in (paths.ROOT / "prlib").rglob("__init__.py")}
     assert set(meta["packages"]) == pkgs | {"prlib.params"}
     assert meta["package-dir"]["prlib.params"] == "params" and "*.yaml" in meta["package-data"]["prlib.params"]
-
-
-def test_an_experiment_runs_on_the_configurations_map_or_refuses_it(tmp_path, monkeypatch):
-    """Config.map is the experiments' map unless map= says otherwise; a map of the user's own
-    (a Domain) is refused in one line pointing at the functions that take domain=."""
-    from dataclasses import replace
-
-    from prlib.paper import config
-    from prlib.checks import PrlibError
-    from prlib.domain import Domain
-    from prlib.paper.experiments import sec63_plpr
-
-    monkeypatch.setenv("PRLIB_CACHE", str(tmp_path))
-    cfg = config.load("smoke")
-    four = replace(cfg, map="fourrooms")
-    sec63_plpr.orders(four)  # no map=: the configuration's
-    assert sec63_plpr.orders.path(four, "fourrooms").exists()
-    assert not sec63_plpr.orders.path(four, "office").exists()
-    with pytest.raises(PrlibError, match="map: the experiments run on a shipped map") as e:
-        sec63_plpr.orders(replace(cfg, map=Domain.from_text("rrr\nrrr", name="mine")))
-    assert "\n" not in str(e.value) and "domain=cfg.domain" in str(e.value)

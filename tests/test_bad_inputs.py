@@ -1,7 +1,10 @@
-"""Every bad input a clear error (issue 18): a table of bad inputs by kind, each refused
-with prlib's own error (:class:`prlib.checks.PrlibError`) in one line that names the
-parameter, before any work; valid edge cases that must run; and the command line,
-which answers every bad params file in one line, without a traceback, touching nothing."""
+"""Bad input to every public function gets a clear error: a table of bad inputs by kind,
+each refused with prlib's own error (:class:`prlib.checks.PrlibError`) in one line that
+names the parameter, before any work; valid edge cases that must run; the command line,
+which answers every bad params file in one line, without a traceback, touching nothing;
+and hypothesis fuzzing: random ill-typed and out-of-range arguments, with which every
+public function runs or refuses in one line."""
+import functools
 import math
 import subprocess
 import sys
@@ -9,12 +12,14 @@ import time
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from prlib import streams
 from prlib.paper import config
 from prlib.checks import MEMORY_LIMIT, PrlibError
-from prlib.paper.config import (Config, ExplorationParams, PRQParams, QParams, Readings, ReuseParams,
-                          from_flat, load)
+from prlib.paper.config import (KEYS, Config, ExplorationParams, PRQParams, QParams, Readings, ReuseParams,
+                                from_flat, load)
 from prlib.domain import (OFFICE, Domain, Task, as_task, held_out_tasks, load_map, summary,
                           task_distribution)
 from prlib.envs import OfficeEnv
@@ -426,3 +431,169 @@ def test_the_cli_answers_a_bad_input_in_one_line(args, tmp_path):
     lines = p.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("error: "), p.stderr
     assert _git_status() == before, "a refused run changed the checkout"
+
+
+# ------------------------------------------------------------------ fuzzing (hypothesis)
+# Every public function, called with random ill-typed and out-of-range arguments mixed
+# with tiny valid ones, either runs or raises prlib's own error, PrlibError, in one line,
+# within the deadline (sizes that would not fit in memory are refused before any work).
+#: A 3 x 2 map with one wall cell (the table above uses SMALL, six room cells).
+WALLED = Domain.from_text("rrr\nrr-", name="small")
+WS, WA = WALLED.n_states, WALLED.n_actions
+BAD_SETTINGS = settings(max_examples=60, deadline=2000, suppress_health_check=list(HealthCheck))
+
+#: Values of the wrong type or out of every range.
+junk = st.one_of(
+    st.sampled_from([None, True, -1, 0, 10**12, 2**64, -2**70, 2.5, float("nan"), float("inf"), -1e308,
+                     "", "3", "omega", b"x", [], [1, 2, 3], (1.5, 2), {}, {"a": 1}, {"episodes": -1},
+                     np.array([np.nan]), np.zeros((2, 2, 2)), object()]),
+    st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=4), st.binary(max_size=4),
+    st.lists(st.integers(-3, 10), max_size=4))
+
+
+@st.composite
+def maps(draw, max_side=7):
+    """A random map text with at least one free cell (as in test_dynamics_properties.py)."""
+    h = draw(st.integers(1, max_side))
+    w = draw(st.integers(1, max_side))
+    cells = draw(st.lists(st.sampled_from("-rcd"), min_size=h * w, max_size=h * w))
+    if all(c == "-" for c in cells):
+        cells[draw(st.integers(0, h * w - 1))] = draw(st.sampled_from("rcd"))
+    return "\n".join("".join(cells[y * w:(y + 1) * w]) for y in range(h))
+
+
+def _or_junk(valid):
+    return st.one_of(valid, junk)
+
+
+q_params = st.builds(QParams, episodes=st.integers(1, 4), horizon=st.integers(1, 6),
+                     alpha=st.floats(0, 1), gamma=st.floats(0, 1))
+q_dicts = st.fixed_dictionaries({}, optional={"episodes": _or_junk(st.integers(1, 4)),
+                                              "horizon": _or_junk(st.integers(1, 6)),
+                                              "alpha": _or_junk(st.floats(0, 1))})
+tasks = st.one_of(st.sampled_from([(1, 0), (2, 0), Task((0, 1), domain=WALLED), (1, 1), (2, 1), (5, 5), "omega"]),
+                  junk)
+policies = st.one_of(st.just(np.zeros(WS, np.int8)), st.just(np.full(WS, 3)), st.just(np.zeros(504, np.int8)),
+                     junk)
+libraries = st.one_of(st.just([]), st.just([np.zeros(WS, np.int8)]),
+                      st.builds(lambda: PolicyLibrary(WALLED, [np.ones(WS, np.int8)], [(0, 0)])), junk)
+sizes = _or_junk(st.integers(1, 3))
+
+
+def runs_or_refuses(fn):
+    """Call ``fn``: it runs, or raises PrlibError with a one-line message."""
+    @functools.wraps(fn)
+    def wrapped(**kw):
+        try:
+            fn(**kw)
+        except PrlibError as exc:
+            msg = str(exc)
+            assert msg and "\n" not in msg, msg
+    return wrapped
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _compiled():
+    """Compile the kernels once, so the deadline measures the calls."""
+    q_learning((1, 0), runs=1, q=QParams(episodes=1, horizon=1), domain=WALLED)
+    prq_learning((1, 0), [np.zeros(WS, np.int8)], runs=1, q=QParams(episodes=1, horizon=1), domain=WALLED)
+    env = OfficeEnv(goal=(1, 0), domain=WALLED)
+    env.reset(seed=0)
+    env.step(0)
+
+
+@BAD_SETTINGS
+@given(task=tasks, strategy_name=_or_junk(st.sampled_from(["random", "egreedy", "boltzmann", "greedy"])),
+       runs=sizes, seed=_or_junk(st.integers(0, 2**70)), q=st.one_of(q_params, q_dicts, junk),
+       readings=st.one_of(st.just(Readings()), st.just({"wall": "endpoint"}), junk),
+       domain=st.one_of(st.just(WALLED), st.none(), junk))
+@runs_or_refuses
+def test_q_learning_runs_or_refuses(**kw):
+    q_learning(**kw)
+
+
+@BAD_SETTINGS
+@given(past_policy=policies, task=tasks, reuse=st.one_of(st.builds(ReuseParams, psi=st.floats(0, 1)), junk),
+       eps=st.one_of(st.none(), _or_junk(st.floats(0, 1))), runs=sizes, q=st.one_of(q_params, junk),
+       Q0=st.one_of(st.none(), st.just(np.zeros((WS, WA))), st.just(np.zeros((2, WS, WA))), junk),
+       domain=st.one_of(st.just(WALLED), junk))
+@runs_or_refuses
+def test_pi_reuse_runs_or_refuses(**kw):
+    pi_reuse(**kw)
+
+
+@BAD_SETTINGS
+@given(task=tasks, library=libraries, runs=sizes, q=st.one_of(q_params, junk),
+       prq_params=st.one_of(st.builds(PRQParams, tau0=st.floats(0, 1e308), dtau=st.floats(0, 1e308)), junk),
+       readings=st.one_of(st.just(Readings(eq4="argmax")), junk), domain=st.one_of(st.just(WALLED), junk))
+@runs_or_refuses
+def test_prq_learning_runs_or_refuses(**kw):
+    res = prq_learning(**kw)
+    assert np.isfinite(res.extra["P_trace"]).all()  # Eq. 4 is a distribution for any temperature
+
+
+@BAD_SETTINGS
+@given(library=libraries, task=tasks, delta=_or_junk(st.floats(0, 1)), seed=_or_junk(st.integers(0, 10)),
+       q=st.one_of(q_params, junk))
+@runs_or_refuses
+def test_plpr_runs_or_refuses(**kw):
+    plpr(**kw)
+
+
+@BAD_SETTINGS
+@given(policies=st.one_of(st.just(np.zeros((2, WS), np.int8)), st.just(np.zeros((2, WS, WA))), junk),
+       goals=_or_junk(st.sampled_from([1, [1, 2], 4.0, 3])), seeds=_or_junk(st.just([1, 2])),
+       episodes=sizes, q=st.one_of(q_params, junk), domain=st.one_of(st.just(WALLED), junk))
+@runs_or_refuses
+def test_evaluate_runs_or_refuses(**kw):
+    evaluate(**kw)
+
+
+@BAD_SETTINGS
+@given(P=st.one_of(st.just(np.full((WS, WA, WS), 1.0 / WS)), junk), policies=st.one_of(policies, st.just([])),
+       goal_states=_or_junk(st.sampled_from([[1], [0, 2], [4.0]])), gamma=_or_junk(st.floats(0, 1)),
+       horizon=st.one_of(st.none(), sizes))
+@runs_or_refuses
+def test_policy_values_runs_or_refuses(P, policies, goal_states, gamma, horizon):
+    V = policy_values(P, np.atleast_2d(np.asarray(policies, dtype=object)) if isinstance(policies, list)
+                      else policies, goal_states, gamma, WALLED, horizon)
+    assert np.isfinite(V).all()
+
+
+@BAD_SETTINGS
+@given(params=st.dictionaries(st.one_of(st.sampled_from(list(KEYS)), st.text(max_size=3)),
+                              st.one_of(junk, st.integers(0, 5), st.floats(0, 1),
+                                        st.sampled_from(["path", "h", "ci", "greedy"])), max_size=3))
+@runs_or_refuses
+def test_configurations_are_valid_when_built_or_refused(params):
+    cfg = from_flat(params)
+    assert from_flat(cfg.flat()) == cfg and cfg.key  # a Config built is a valid one
+
+
+@BAD_SETTINGS
+@given(q=st.one_of(q_dicts, junk), readings=st.one_of(st.just({"gain": "h"}), junk),
+       runs=_or_junk(st.integers(2, 5)))
+@runs_or_refuses
+def test_config_sections_given_as_anything(**kw):
+    cfg = Config(**kw)
+    assert isinstance(cfg.q, QParams) and isinstance(cfg.readings, Readings) and cfg.key
+
+
+@BAD_SETTINGS
+@given(text=st.one_of(maps(max_side=4), junk), t=tasks)
+@runs_or_refuses
+def test_maps_and_tasks_run_or_refuse(text, t):
+    as_task(t, Domain.from_text(text))
+
+
+@BAD_SETTINGS
+@given(goal=tasks, horizon=sizes, readings=st.one_of(st.none(), junk), obs=_or_junk(st.just("position")),
+       actions=st.lists(_or_junk(st.integers(0, 3)), max_size=5), seed=_or_junk(st.integers(0, 5)))
+@runs_or_refuses
+def test_the_environment_runs_or_refuses(goal, horizon, readings, obs, actions, seed):
+    env = OfficeEnv(goal=goal, horizon=horizon, readings=readings, obs=obs, domain=WALLED)
+    env.reset(seed=seed)
+    for a in actions:
+        _, _, term, trunc, _ = env.step(a)
+        if term or trunc:
+            break

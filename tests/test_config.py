@@ -1,8 +1,11 @@
-"""The one configuration (prlib.paper.config): params files map onto it one to one, every
-field is documented, and bad input is refused in one line naming the key."""
+"""The one configuration (prlib.paper.config): params files map onto it one to one (and
+load by name from any folder), every field is documented where help() shows it, the map
+is one of its fields, a notebook's namespace becomes one, and bad input is refused in one
+line naming the key."""
 import ast
 import dataclasses
 import os
+import pydoc
 import subprocess
 import sys
 from dataclasses import fields
@@ -10,6 +13,7 @@ from dataclasses import fields
 import pytest
 import yaml
 
+from prlib.domain import OFFICE, Domain
 from prlib.paper import config
 from prlib.paper.config import KEYS, PAPER, Config, ConfigError, Readings, from_flat, load
 from prlib.paper.config import PARAMS_DIR as PARAMS
@@ -40,10 +44,15 @@ def test_the_papers_settings():
 
 
 def test_every_field_has_a_docstring():
-    """Each field of every section carries a docstring (the string after it)."""
-    tree = ast.parse((ROOT / "prlib" / "settings.py").read_text() + (ROOT / "prlib" / "paper" / "config.py").read_text())
-    missing = []
-    for cls in (n for n in tree.body if isinstance(n, ast.ClassDef)):
+    """Each field of every section (the algorithms' in prlib/settings.py, the paper's in
+    prlib/paper/config.py) carries a docstring (the string after it)."""
+    missing, sections = [], []
+    for source in (ROOT / "prlib" / "settings.py", ROOT / "prlib" / "paper" / "config.py"):
+        tree = ast.parse(source.read_text())
+        sections += [n for n in tree.body if isinstance(n, ast.ClassDef)
+                     and any(getattr(b, "id", "") == "_Section" for b in n.bases)]
+    assert {c.name for c in sections} >= {s.__name__ for s in [*config._SECTIONS.values(), Config]}
+    for cls in sections:
         body = cls.body
         for i, node in enumerate(body):
             if isinstance(node, ast.AnnAssign) and isinstance(node.target, ast.Name):
@@ -62,7 +71,8 @@ def test_flat_keys_are_unique_and_cover_every_field():
 
 
 def test_unknown_key_names_it_and_lists_the_known_keys():
-    with pytest.raises(ConfigError, match=r"unknown key 'episode' \(did you mean 'episodes'\?\); known keys are seed, runs, .*episodes"):
+    with pytest.raises(ConfigError, match=r"^params: unknown key 'episode' \(did you mean 'episodes'\?\); "
+                                          r"known keys are seed, runs, .*episodes"):
         from_flat({"episode": 10})
 
 
@@ -100,7 +110,7 @@ def test_readings_name_and_flip():
 
 
 @pytest.mark.parametrize("text,message", [
-    ("episode: 10\n", "unknown key 'episode'"),
+    ("episode: 10\n", "unknown key 'episode' (did you mean 'episodes'?)"),
     ("runs: -3\n", "runs: must be an integer >= 2, got -3"),
     ("runs: [\n", "malformed YAML"),
 ])
@@ -147,7 +157,8 @@ def test_a_key_given_twice_in_yaml_is_refused(tmp_path):
 def test_a_notebook_refuses_a_parameter_that_is_no_key():
     ns = {**PAPER.flat(), "output": "", "_i": "x", "In": [], "np": __import__("numpy")}
     assert config.from_namespace(ns) == PAPER
-    with pytest.raises(ConfigError, match=r"notebook parameters: unknown key 'episode'"):
+    with pytest.raises(ConfigError, match=r"^notebook parameters: unknown key 'episode' "
+                                          r"\(did you mean 'episodes'\?\); known keys are seed, runs, "):
         config.from_namespace({**ns, "episode": 200})
 
 
@@ -186,3 +197,70 @@ def test_a_notebook_parameter_typo_says_did_you_mean():
     ns = {**PAPER.flat(), "output": ""}
     with pytest.raises(ConfigError, match=r"unknown key 'run' \(did you mean 'runs'\?\)"):
         config.from_namespace({**ns, "run": 2})
+
+
+# ---------------------------------------------------------------- from any folder, the map, help(), a notebook
+#: A 1 x 2 corridor, a map of the user's own.
+TWO = Domain.from_text("cc", name="two")
+
+
+@pytest.fixture
+def elsewhere(tmp_path, monkeypatch):
+    """Stand in a folder outside the checkout."""
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def test_packaged_params_load_by_name_from_anywhere(elsewhere):
+    assert config.load("paper") == PAPER
+    assert config.load("smoke").runs == 2 and config.load("repetitions100").runs == 100
+    assert set(config.PARAMS) >= {"paper", "smoke", "repetitions100"}
+    with pytest.raises(ConfigError, match="no such params file .*paper, repetitions100, smoke"):
+        config.load("papers")
+
+
+def test_the_map_is_a_validated_configuration_field(tmp_path):
+    assert PAPER.map == "office" and PAPER.domain is OFFICE
+    four = config.from_flat({"map": "fourrooms"})
+    assert four.domain.name == "fourrooms" and four.key != PAPER.key
+    f = tmp_path / "mine.txt"
+    f.write_text("rrr\nr-r\nrrr\n")
+    assert config.from_flat({"map": str(f)}).domain.n_rooms == 1
+    assert config.Config(map=TWO).flat()["map"] == "cc"  # a Domain keys by its cells
+    with pytest.raises(ConfigError, match=r"params: map: expected a shipped map name \(office, "):
+        config.from_flat({"map": "offices"})
+    f.write_text("rrx\n")
+    with pytest.raises(ConfigError, match="unknown symbol 'x' at row 0, column 2"):
+        config.from_flat({"map": str(f)})
+
+
+@pytest.mark.parametrize("section", [*config._SECTIONS.values(), config.Config], ids=lambda c: c.__name__)
+def test_help_of_every_section_lists_each_field_with_its_meaning_and_range(section):
+    text = pydoc.render_doc(section, renderer=pydoc.plaintext)
+    docs = config.field_docs(section)
+    for f in fields(section):
+        if f.default_factory is not dataclasses.MISSING:
+            continue
+        assert docs.get(f.name), f"{section.__name__}.{f.name} has no docstring"
+        assert f"{f.name} = " in text and config.allowed(f) in text
+        assert docs[f.name].split()[0] in text
+
+
+def test_exploration_help_shows_the_epsilon_convention():
+    text = pydoc.render_doc(config.ExplorationParams, renderer=pydoc.plaintext)
+    assert "probability of the *greedy* action" in text and "a number in [0.0, 1.0]" in text
+
+
+def test_with_readings_lists_the_readings():
+    with pytest.raises(ConfigError, match="unknown reading 'walls'; the readings are wall, gain"):
+        PAPER.with_readings(walls="endpoint")
+
+
+def test_a_notebook_refuses_a_setting_it_does_not_declare():
+    """The parameters cell annotates its settings (runs: int = 10); papermill's -p for any
+    other key lands unannotated in the namespace and is refused in one line."""
+    ns = {"runs": 10, "output": "", "__annotations__": {"runs": int, "output": str}}
+    assert config.from_namespace(ns) == PAPER
+    with pytest.raises(ConfigError, match=r"^notebook parameters: this notebook does not read 'episodes'; "
+                                          r"its settings are runs \(and output\)$"):
+        config.from_namespace({**ns, "episodes": 200})

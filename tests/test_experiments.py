@@ -1,9 +1,11 @@
 """The experiments layer (prlib.paper.experiments.base): an experiment sees only the
 configuration fields it declares, its cache key is made of those fields, the
 keys of the experiments it builds on and the source of the modules it runs,
-and every random stream it draws has its own name."""
+every random stream it draws has its own name, it shows its real signature, and it
+runs on the configuration's map (a map of the user's own is refused)."""
 import dataclasses
 import importlib
+import inspect
 import pkgutil
 import shutil
 import warnings
@@ -69,7 +71,7 @@ def test_source_hash_follows_the_modules_it_covers(tmp_path, monkeypatch):
     shutil.copytree(base.PKG, pkg, ignore=shutil.ignore_patterns("__pycache__"))
     monkeypatch.setattr(base, "PKG", pkg)
     h0 = base.source_hash(base.CORE)
-    (pkg / "plots" / "sec6.py").write_text("# edited\n")
+    (pkg / "paper" / "plots" / "sec6.py").write_text("# edited\n")
     assert base.source_hash(base.CORE) == h0
     with open(pkg / "kernels.py", "a") as f:
         f.write("\n# edited\n")
@@ -163,3 +165,31 @@ def test_the_root_seed_is_in_every_key():
     other = config.from_flat({"seed": 7})
     for e in all_experiments():
         assert e.digest(other) != e.digest(PAPER), e.name
+
+
+def test_experiments_show_their_real_signature():
+    from prlib.paper.experiments import sec6_baselines, sec63_plpr
+
+    for e in (sec63_plpr.plpr, sec63_plpr.scratch, sec6_baselines.fig2):
+        assert str(inspect.signature(e)) == "(cfg, refresh: 'bool' = False, map: 'str | None' = None)"
+
+
+def test_an_experiment_runs_on_the_configurations_map_or_refuses_it(tmp_path, monkeypatch):
+    """Config.map is the experiments' map unless map= says otherwise; a map of the user's own
+    (a Domain) is refused in one line pointing at the functions that take domain=."""
+    from dataclasses import replace
+
+    from prlib.paper import config
+    from prlib.checks import PrlibError
+    from prlib.domain import Domain
+    from prlib.paper.experiments import sec63_plpr
+
+    monkeypatch.setenv("PRLIB_CACHE", str(tmp_path))
+    cfg = config.load("smoke")
+    four = replace(cfg, map="fourrooms")
+    sec63_plpr.orders(four)  # no map=: the configuration's
+    assert sec63_plpr.orders.path(four, "fourrooms").exists()
+    assert not sec63_plpr.orders.path(four, "office").exists()
+    with pytest.raises(PrlibError, match="map: the experiments run on a shipped map") as e:
+        sec63_plpr.orders(replace(cfg, map=Domain.from_text("rrr\nrrr", name="mine")))
+    assert "\n" not in str(e.value) and "domain=cfg.domain" in str(e.value)

@@ -1,5 +1,7 @@
-"""`make reproduce` killed mid-way resumes: finished experiments are not
-recomputed, unfinished ones are, and the results equal an uninterrupted run."""
+"""The reproduction run (prlib.paper.reproduce): `make reproduce` killed mid-way resumes
+(finished experiments are not recomputed, unfinished ones are, and the results equal an
+uninterrupted run), and a notebook run with other parameters writes under build/, never
+the committed figures/ or notebooks/."""
 import json
 import os
 import re
@@ -132,28 +134,3 @@ def test_other_parameters_never_write_the_committed_figures(tmp_path):
         assert (out_dir / "figures" / "claims" / "01.json").exists()
     finally:
         shutil.rmtree(out_dir, ignore_errors=True)
-
-
-def test_output_rule():
-    from prlib.paper import config
-    from prlib.paper.paths import BUILD, FIGURES, output_for, run_name
-
-    assert run_name(config.load(ROOT / "params" / "smoke.yaml")) == "smoke"
-    assert run_name(config.PAPER.with_readings(wall="endpoint")) == "readings/wall=endpoint"
-    assert run_name(config.from_flat({"runs": 3})) == "custom/runs=3"
-    assert run_name(config.from_flat({"runs": 3, "alpha": 0.1})) == "custom/runs=3+alpha=0.1"  # in the params files' order
-    long = run_name(config.from_flat({"deltas": [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0],
-                                      "checkpoints": list(range(10, 200, 10))}))
-    key = config.from_flat({"deltas": [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0],
-                            "checkpoints": list(range(10, 200, 10))}).key
-    # 9 deltas make 40 characters, 19 checkpoints 68: only the deltas fit in 60
-    assert long == f"custom/deltas=0,0.125,0.25,0.375,0.5,0.625,0.75,0.875,1+...-{key}"
-    env = os.environ.pop("PRLIB_OUTPUT", None)
-    try:
-        with pytest.raises(config.ConfigError, match="only the paper's configuration"):
-            output_for(config.from_flat({"runs": 3}), FIGURES)
-        assert output_for(config.PAPER).folder == FIGURES
-        assert output_for(config.from_flat({"runs": 3})).folder.is_relative_to(BUILD)
-    finally:
-        if env is not None:
-            os.environ["PRLIB_OUTPUT"] = env
