@@ -22,7 +22,7 @@ def entries(rule, factors=FACTORS, numbers=None):
     return out
 
 
-def test_the_example_of_the_issue():
+def test_one_term_of_two_literals_whatever_the_other_reading():
     """C holds iff wall=endpoint and noise≠after: one term of two literals, whatever gain."""
     es = entries(lambda s: s["wall"] == "endpoint" and s["noise"] != "after")
     c = A.condition(es, "C")

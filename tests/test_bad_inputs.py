@@ -230,7 +230,7 @@ BAD = [
     ("shape", "value_iteration P 2-d", lambda: value_iteration(np.zeros((3, 3)), [0]), "P"),
     ("shape", "gpi_learning Q0 of other runs", lambda: gpi_learning([GOAL], [1], np.zeros((2, S, A)), TINY,
                                                                     domain=SMALL), "Q0"),
-    # ---------------------------------------------------------------- silent acceptance, now refused
+    # ------------------------------------------ inputs that would run on silently, refused
     ("silent", "a Task of another map with domain=OFFICE",
      lambda: q_learning(Task((1, 1), domain=FOUR), domain=OFFICE), "task"),
     ("silent", "as_task: a Task of another map", lambda: as_task(Task((1, 1), domain=FOUR), OFFICE), "task"),
@@ -332,15 +332,16 @@ def test_eq4_stays_a_distribution_for_any_temperature(dtau):
 
 
 def test_the_stable_softmax_is_exp_over_its_sum_for_normal_temperatures():
-    """The same bits as exp(tau (W - max W)) / its sum, for finite tau (the formula before
-    the infinite temperature was handled)."""
+    """The same bits as exp(tau (W - max W)) / its sum, for finite tau (the plain formula:
+    the kernel's weight of the maximum is 1 without computing inf * 0, which changes no bit
+    for a finite tau)."""
     from prlib import kernels
 
     rng = np.random.default_rng(0)
     for tau in (0.0, 0.05, 1.0, 37.5, 1e4):
         W = rng.random(5)
         out = kernels.probabilities(W, tau)
-        e = [math.exp(tau * (w - W.max())) for w in W]  # libm's exp, summed in order, as before
+        e = [math.exp(tau * (w - W.max())) for w in W]  # libm's exp, summed in order
         total = 0.0
         for x in e:
             total += x

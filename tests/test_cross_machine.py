@@ -19,9 +19,9 @@ probabilities ``P_trace`` differ in their last bit, though no choice changed at 
 Each child also reports what it ran (threadpoolctl's BLAS architecture, numba's CPU
 name, numpy's features) and the bits of a few calls that do depend on the machine (an
 ``np.linalg.inv``, ``np.exp``): the test first checks that the two children
-really ran different code, then that every result is identical, bit for bit.  With GPI's
-successor representation on ``np.linalg.inv`` (as before the BLAS-free solver of
-prlib.kernels) this test fails.
+really ran different code, then that every result is identical, bit for bit.  GPI's
+successor representation is solved by prlib.kernels without BLAS; on ``np.linalg.inv``
+this test would fail.
 """
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
-"""The factorial over the readings (issue 21): its enumeration, its equivalences, and
-that it gives the same records locally and on a Dask cluster, and resumes."""
+"""The factorial over the readings (prlib.paper.experiments.factorial): its enumeration,
+its equivalences, and that it gives the same records locally and on a Dask cluster, and
+resumes."""
 import json
 
 import pytest
@@ -217,7 +218,7 @@ def test_a_group_judged_together_equals_its_sets_judged_one_by_one(tiny, tmp_pat
         F.judge_group([base, base.with_readings(wall="endpoint")], [False, False])
 
 
-def test_the_committed_factorial_answers_what_issue_21_asks():
+def test_the_committed_factorial_answers_under_which_readings_each_claim_holds():
     """figures/readings/factorial.json (make readings): 768 crossed sets, each with C1-C13
     and their parts and the key numbers, every reading in its settings, the audits where
     the subset says, and conditions that are true exactly where each claim holds."""

@@ -133,7 +133,7 @@ def test_W_max_is_over_library_policies_only(good):
     assert out["added"].tolist() == above.tolist()
     assert [len(lib) for lib in libraries] == [len(p) + a for p, a in zip(libs_spec, above)]
     for lib, spec, a, p in zip(libraries, libs_spec, above, out["policy"]):
-        assert np.array_equal(lib.policies[:len(spec)], np.stack(spec))  # the old ones kept
+        assert np.array_equal(lib.policies[:len(spec)], np.stack(spec))  # the policies it held are kept, in their order
         if a:
             assert np.array_equal(lib.policies[-1], p) and tuple(lib.goals[-1]) == goal
 
@@ -243,7 +243,7 @@ def test_library_refuses_float_policies_and_foreign_files(tmp_path):
 
 
 def test_learn_refuses_non_integer_library_actions():
-    """A float policy used to be cast to int8 before the check (1.7 became 1)."""
+    """A float policy is refused before any cast to int8 (which would make 1.7 an action 1)."""
     with pytest.raises(ValueError, match="^library: actions must be integers"):
         learn(np.array([task("omega").state]), seeds("float", 1), strategy("random"),
               QParams(episodes=2), library=np.full((1, S), 1.7), past_index=np.array([0]),

@@ -116,7 +116,7 @@ def _move(d, x, y, a, wall, noise, seed):
 def test_noise_codes_are_the_readings():
     assert dynamics(Readings(noise="along")) == (0, kernels.PATH + kernels.ALONG)
     assert dynamics(Readings(wall="endpoint", noise="after")) == (0, kernels.ENDPOINT + kernels.AFTER)
-    assert dynamics(Readings(noise="xy")) == (0, kernels.PATH)  # today's codes unchanged
+    assert dynamics(Readings(noise="xy")) == (0, kernels.PATH)  # the paper's reading: no noise bit
 
 
 @pytest.mark.parametrize("wall", ["path", "endpoint"])

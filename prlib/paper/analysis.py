@@ -1,6 +1,6 @@
-"""Answers over many reading sets (issue 21): under which readings each claim holds,
-which claims hold always or never, the sets where most hold, and what each reading
-does to each key number.  Plain Python on records; no run here.
+"""Answers over many reading sets (the factorial of :mod:`prlib.paper.experiments.factorial`):
+under which readings each claim holds, which claims hold always or never, the sets where
+most hold, and what each reading does to each key number.  Plain Python on records; no run here.
 
 **The record interface.**  An *entry* is one reading set::
 

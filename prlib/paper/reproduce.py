@@ -132,7 +132,7 @@ def _execute(nb: Path, target: Path, params: dict, label: str, figs) -> float:
         pm.execute_notebook(str(nb), str(tmp), parameters=params, kernel_name="python3",
                             cwd=str(ROOT), progress_bar=False, log_output=False)
         _machine_free(tmp, nb, target)
-        os.replace(tmp, target)  # the executed notebook replaces the old one whole
+        os.replace(tmp, target)  # the executed notebook replaces the previous one whole
     finally:
         tmp.unlink(missing_ok=True)
     dt = time.perf_counter() - t0

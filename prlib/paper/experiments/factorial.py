@@ -1,4 +1,4 @@
-"""Every reading together: the full factorial over the paper's open choices (issue 21).
+"""Every reading together: the full factorial over the paper's open choices.
 
 * :data:`FACTORS`  the readings crossed and their values (the default first): with
   ``noise``, ``curve`` and ``scratch_schedule``, 2**6 x 3 x 2 x 2 = 768 reading sets.
@@ -158,7 +158,7 @@ def run_set(changes: dict, params: str | None = None, judge: str = f"{__name__}:
 
 
 #: The theory audits (notebook 05's C14, C15: 43 s of a set's 70 s on one core) run on this
-#: subset of the sets, fixed before the run (issue 21): the default and every alternative
+#: subset of the sets, fixed before the run: the default and every alternative
 #: of every reading alone; :func:`readings` adds the best-fit and the most-claims sets
 #: once the factorial has named them.  Every other claim runs under every set.
 def audit_subset(factors: dict = FACTORS) -> tuple:
@@ -416,8 +416,8 @@ VERSION = 1
 CLAIMS = CLAIMS_C1_C13
 #: Why the audit subset is what it is (written into factorial.json).
 AUDIT_RULE = ("the theory audits (C14, C15) run under the default, every alternative of every "
-              "reading alone, and the best-fit and most-claims sets (chosen before the run, "
-              "issue 21); every other claim runs under every set")
+              "reading alone, and the best-fit and most-claims sets (chosen before the run); "
+              "every other claim runs under every set")
 
 
 def _paper_claims(entry: dict) -> dict:

@@ -20,7 +20,7 @@ sns.set_theme(context="notebook", style="whitegrid", palette="colorblind")
 
 def save(fig, name: str | None, output=None):
     """Save ``fig`` as ``<output>/<name>`` (PNG, fixed dpi, no timestamp metadata),
-    atomically: a killed run leaves the old file or the new one, never half of one.
+    atomically: a killed run leaves the previous file or the new one, never half of one.
     ``output``: a folder, relative to the working directory; by default the run's
     output folder (:func:`prlib.paper.paths.figures_dir`)."""
     if name:
