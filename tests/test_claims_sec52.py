@@ -50,22 +50,22 @@ def with_(th, field, d, index, value):
 
 
 def v14(th):
-    return sec52.c14(th)["verdict"]
+    return sec52.verdict("C14", th)["verdict"]
 
 
 def v15(th):
-    return sec52.c15(th)["verdict"]
+    return sec52.verdict("C15", th)["verdict"]
 
 
 # ------------------------------------------------------------------ C14
 def test_c14_reproduced_when_the_premises_and_the_result_hold():
-    r = sec52.c14(make())
+    r = sec52.verdict("C14", make())
     assert r["verdict"] == "reproduced" and "premises hold at δ = 0.25, 0.5" in text(r)
 
 
 def test_c14_not_reproduced_when_the_premises_hold_and_one_library_is_no_basis():
     th = with_(make(), "basis_i", 1, (2,), False)  # one library at delta 0.5 fails Definition 8 (i)
-    r = sec52.c14(th)
+    r = sec52.verdict("C14", th)
     assert r["verdict"] == "not reproduced" and "fails at δ = 0.5" in text(r)
     assert {p["part"]: p["holds"] for p in r["parts"]}["δ = 0.5: δ-Basis-Library"] is False
     assert "δ-Basis-Library in 75 %" in text(r)
@@ -80,7 +80,7 @@ def test_c14_premise_i_fails_with_a_single_execution_not_properly_executed(field
     th = make()
     for d in range(2):
         with_(th, field, d, index, value)
-    r = sec52.c14(th)
+    r = sec52.verdict("C14", th)
     assert r["verdict"] == "premises not met", why
     # the evidence: which premise fails, by how much, and the conclusion anyway
     assert "failing: δ = 0.25 (i), δ = 0.5 (i)" in text(r)
@@ -96,7 +96,7 @@ def test_c14_premise_i_passes_at_exactly_the_threshold():
 
 def test_c14_premise_ii_symmetry_threshold_is_five_percent_of_the_similar_pairs():
     assert v14(make(sim_one_way=np.full(2, 5.0))) == "reproduced"  # 5 of 100: <= 5 %
-    r = sec52.c14(make(sim_one_way=np.full(2, 6.0)))  # 6 of 100
+    r = sec52.verdict("C14", make(sim_one_way=np.full(2, 6.0)))  # 6 of 100
     assert r["verdict"] == "premises not met"
     assert "failing: δ = 0.25 (ii), δ = 0.5 (ii)" in text(r)
     assert "one-way 6 % of 100 similar pairs (needs ≤ 5 %" in text(r)
@@ -106,7 +106,7 @@ def test_c14_premise_ii_symmetry_threshold_is_five_percent_of_the_similar_pairs(
 
 def test_c14_premises_not_met_says_the_conclusion_failed_too():
     th = make(sim_one_way=np.full(2, 40.0), basis_ii=np.zeros((2, NE), bool))
-    r = sec52.c14(th)
+    r = sec52.verdict("C14", th)
     assert r["verdict"] == "premises not met"
     assert "the conclusion did not hold either, at any δ" in text(r)
     assert "δ-Basis-Library in 0 % of executions" in text(r)
@@ -117,7 +117,7 @@ def test_c14_only_the_deltas_where_the_premises_hold_decide():
     # premises fail at 0.25 (one-way pairs) and hold at 0.5; the result fails only at 0.25
     th = make(sim_one_way=np.array([30.0, 0.0]))
     th = with_(th, "basis_i", 0, (0,), False)
-    r = sec52.c14(th)
+    r = sec52.verdict("C14", th)
     assert r["verdict"] == "reproduced" and "premises hold at δ = 0.5" in text(r)
     th = with_(th, "basis_ii", 1, (0,), False)  # now it fails where the premises hold
     assert v14(th) == "not reproduced"
@@ -125,7 +125,7 @@ def test_c14_only_the_deltas_where_the_premises_hold_decide():
 
 def test_c14_reports_theorem_2s_level_and_iii():
     th = make(t2_level_median=np.array([0.5, 1.2]), t2_basis_median=np.array([[1, 0, 1, 0], [np.nan] * 4]))
-    r = sec52.c14(th)
+    r = sec52.verdict("C14", th)
     assert "2ηδ = 0.50, basis in 50 %" in text(r) and "2ηδ = 1.20 > 1" in text(r)
     assert r["measured"]["0.5"]["theorem2"]["median"]["basis_fraction"] is None
     # lib_size grows by one per position: 5 policies over the last 5 of 6 positions
@@ -137,14 +137,14 @@ def test_c15_reproduced_when_the_premise_holds_and_eq8_holds_in_95_percent():
     th = make()
     for d in range(2):
         with_(th, "holds", d, (0,), np.r_[np.zeros(4, bool), np.ones(NH - 4, bool)])  # 76 of 80
-    r = sec52.c15(th)
+    r = sec52.verdict("C15", th)
     assert r["verdict"] == "reproduced" and "W_Ω > ηδW* in 95 % of 80 runs" in text(r)
 
 
 def test_c15_not_reproduced_when_eq8_fails_where_the_premise_holds():
     th = make()
     with_(th, "holds", 1, (0,), np.zeros(NH, bool))  # 60 of 80 at delta 0.5
-    r = sec52.c15(th)
+    r = sec52.verdict("C15", th)
     assert r["verdict"] == "not reproduced" and "fails at δ = 0.5" in text(r)
     assert {p["part"]: p["holds"] for p in r["parts"]}["δ = 0.5: Eq. 8"] is False
 
@@ -152,7 +152,7 @@ def test_c15_not_reproduced_when_eq8_fails_where_the_premise_holds():
 def test_c15_premises_not_met_says_where_eq8_held_anyway_and_where_it_failed():
     th = make(basis_i=np.zeros((2, NE), bool))  # no delta-Basis-Library: the premise fails everywhere
     with_(th, "holds", 1, (0,), np.zeros(NH, bool))
-    r = sec52.c15(th)
+    r = sec52.verdict("C15", th)
     assert r["verdict"] == "premises not met"
     assert "Eq. 8 held anyway (≥ 95 % of the held-out runs) at δ = 0.25 and failed at δ = 0.5" in text(r)
     # Theorem 3 holds for any eta of the held-out runs: PLPR's own executions with a low
@@ -164,8 +164,8 @@ def test_c15_premises_not_met_says_where_eq8_held_anyway_and_where_it_failed():
     for d in range(2):
         with_(th, "optimal3", d, (0, 0), 0.8)
     assert v15(th) == "premises not met"
-    assert re.search(r"of optimal in 9\d % of the held-out runs at best", text(sec52.c15(th)))
-    assert "δ-Basis-Libraries in 0 % of the executions at best" in text(sec52.c15(
+    assert re.search(r"of optimal in 9\d % of the held-out runs at best", text(sec52.verdict("C15", th)))
+    assert "δ-Basis-Libraries in 0 % of the executions at best" in text(sec52.verdict("C15", 
         make(basis_i=np.zeros((2, NE), bool))))
 
 
@@ -175,7 +175,7 @@ def test_c15_reports_the_weak_bounds_and_the_eta_1_form():
         with_(th, "eta3", d, (0,), np.r_[np.full(10, 0.4), np.full(NH - 10, 0.9)])
         with_(th, "eta3", d, (1, 0), np.nan)
         with_(th, "holds_eta1", d, (0,), np.zeros(NH, bool))
-    m = sec52.c15(th)["measured"]["0.25"]
+    m = sec52.verdict("C15", th)["measured"]["0.25"]
     assert m["eta_below_half"] == pytest.approx(11 / 80)  # ten below 0.5, one not measurable
     assert m["eta_nan"] == 1 and m["fraction_eta1"] == pytest.approx(0.75)
 

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from prlib.paper.claims import VERDICTS, claim, sec6
+from prlib.paper.claims.rules import record
 from prlib.paper.experiments.sec6_baselines import Baselines
 
 K, RUNS = 2000, 10
@@ -29,6 +30,11 @@ def verdicts(res):
     return {r["id"]: r["verdict"] for r in sec6.check(res)}
 
 
+def judged(cid, res):
+    """One claim's record from Fig. 2's values."""
+    return record(cid, sec6.values(res)[cid])
+
+
 def test_the_papers_picture_reproduces_every_claim():
     assert verdicts(result()) == {c: "reproduced" for c in ("C1", "C2", "C3", "C4")}
 
@@ -45,14 +51,14 @@ def holds(rec):
                                         (curve(0.03, 0.05, seed=1), "end below 0.07")])
 def test_c2_outside_the_band_is_partial(greedy, why):
     """The band part fails, the rise holds: partially reproduced, the parts named."""
-    rec = sec6.c2(result(**{"1-greedy": greedy}))
+    rec = judged("C2", result(**{"1-greedy": greedy}))
     assert rec["verdict"] == "partially reproduced", why
     assert holds(rec) == {"end almost 0.1": False, "rises": True}
     assert "end almost 0.1: fails (" in rec["evidence"] and "rises: holds (" in rec["evidence"]
 
 
 def test_c2_a_falling_curve_fails_the_rise():
-    rec = sec6.c2(result(**{"1-greedy": curve(0.15, 0.10, seed=1)}))
+    rec = judged("C2", result(**{"1-greedy": curve(0.15, 0.10, seed=1)}))
     assert holds(rec)["rises"] is False
 
 
@@ -60,7 +66,7 @@ def test_c2_an_interval_across_the_band_edge_is_inconclusive():
     """End mean 0.12 exactly, on the band's upper edge: its interval straddles it."""
     g = np.full((RUNS, K), 0.03)
     g[:, -200:] = 0.12 + 0.02 * np.array([-1, 1] * (RUNS // 2))[:, None]
-    rec = sec6.c2(result(**{"1-greedy": g}))
+    rec = judged("C2", result(**{"1-greedy": g}))
     assert holds(rec) == {"end almost 0.1": "inconclusive", "rises": True}
     assert rec["verdict"] == "inconclusive"
 
@@ -72,7 +78,7 @@ def test_c3_boltzmann_well_above_fails():
 def test_c3_equivalence_is_inconclusive_with_noisy_runs():
     """Same means, a per-run spread of 0.1: the TOST cannot show |difference| < 0.03 with 10 runs,
     and the non-superiority (looser) rule cannot either: inconclusive, not "reproduced"."""
-    rec = sec6.c3(result(boltzmann=curve(0.03, 0.10, spread=0.1, seed=3),
+    rec = judged("C3", result(boltzmann=curve(0.03, 0.10, spread=0.1, seed=3),
                          **{"1-greedy": curve(0.03, 0.10, spread=0.1, seed=1)}))
     assert rec["verdict"] == "inconclusive"
     assert set(holds(rec).values()) == {"inconclusive"}
@@ -80,7 +86,7 @@ def test_c3_equivalence_is_inconclusive_with_noisy_runs():
 
 def test_c3_below_one_greedy_holds_only_under_the_looser_words():
     """Boltzmann 0.05 below 1-greedy: not ≈ (outside the margin), but no improvement."""
-    rec = sec6.c3(result(boltzmann=curve(0.0, 0.05, seed=3), **{"1-greedy": curve(0.03, 0.10, seed=1)}))
+    rec = judged("C3", result(boltzmann=curve(0.0, 0.05, seed=3), **{"1-greedy": curve(0.03, 0.10, seed=1)}))
     assert rec["verdict"] == "reproduced under another reading"
     assert rec["reading"]["kind"] == "a looser rule for the claim's words"
     assert rec["reading"]["words"]["words"] == "does not offer significant improvements"

@@ -9,6 +9,7 @@ import pytest
 
 from prlib.paper import config
 from prlib.paper.claims import sec61, sec62
+from prlib.paper.claims.rules import record
 from prlib.paper.experiments.sec61_pi_reuse import Sources
 from prlib.paper.experiments.sec62_prq import Checkpoints, PRQRuns
 from prlib.paper.experiments.sec6_baselines import Baselines
@@ -135,27 +136,37 @@ def scratch(per_run):
     return Baselines(np.array(["1-greedy"]), g[None])
 
 
+def fig4(cid, res, scratch=None, label="default"):
+    """One claim's record (C6, C7) from Fig. 4's values."""
+    return record(cid, sec62.fig4_values(res, scratch, label)[cid])
+
+
+def fig5(cid, own, flipped, labels=("default", "w_omega=greedy"), checkpoints=None):
+    """One claim's record (C8, C9) from Fig. 5's values."""
+    return record(cid, sec62.fig5_values(own, flipped, labels, checkpoints)[cid])
+
+
 def test_c6_passes_and_each_part_fails_alone():
-    ok = sec62.c6(prq_runs())
+    ok = fig4("C6", prq_runs())
     assert ok["verdict"] == "reproduced" and ok["readings"] == {"default": True}
     for early, end, part in (((0.2, 0.09, 0.2), (0.3, 0.3, 0.3), "L2 > 0.1 by episode 500"),
                              ((0.2, 0.2, 0.1), (0.3, 0.3, 0.3), "L3 > 0.1 by episode 500"),  # not above
                              ((0.2, 0.2, 0.2), (0.3, 0.24, 0.3), "L2 > 0.25 at the end"),
                              ((0.2, 0.2, 0.2), (0.3, 0.3, 0.25), "L3 > 0.25 at the end")):
-        rec = sec62.c6(prq_runs(early, end))
+        rec = fig4("C6", prq_runs(early, end))
         assert rec["verdict"] == "partially reproduced"
         assert failing(rec) == {part} and f"{part}: fails" in rec["evidence"]
 
 
 def test_c6_ignores_l1_and_reads_only_its_own_reading():
-    rec = sec62.c6(prq_runs(early=(0.0, 0.2, 0.2), end=(0.0, 0.3, 0.3)), label="wall=endpoint")
+    rec = fig4("C6", prq_runs(early=(0.0, 0.2, 0.2), end=(0.0, 0.3, 0.3)), label="wall=endpoint")
     assert rec["verdict"] == "reproduced" and list(rec["readings"]) == ["wall=endpoint"]
 
 
 def test_c6_a_mean_on_the_threshold_is_inconclusive():
     """L2's runs at 0.075, 0.095, 0.115, 0.135: the mean 0.105 is within the interval's reach
     of 0.1 with 4 runs (SE 0.013): neither above nor below, inconclusive."""
-    rec = sec62.c6(prq_runs(early=(0.2, 0.105, 0.105), spread=0.02))
+    rec = fig4("C6", prq_runs(early=(0.2, 0.105, 0.105), spread=0.02))
     assert rec["verdict"] == "inconclusive"
     assert {p["part"]: p["holds"] for p in rec["parts"]}["L2 > 0.1 by episode 500"] == "inconclusive"
     assert rec["measured"]["L2"]["early"]["mean"] == pytest.approx(0.105)
@@ -170,7 +181,7 @@ def test_c7_two_readings_of_like(l1, verdict, like, not_worse):
     g1 = [0.111, 0.112, 0.110, 0.112]
     res = prq_runs()
     res.gains[0] = np.repeat(np.array(l1)[:, None], K, axis=1)
-    rec = sec62.c7(res, scratch(g1))
+    rec = fig4("C7", res, scratch(g1))
     assert rec["measured"]["diff"] == pytest.approx(np.mean(l1) - np.mean(g1), abs=1e-4)
     assert rec["verdict"] == verdict
     assert rec["readings"] == {"like (TOST)": like, "not worse (non-inferiority)": not_worse}
@@ -187,7 +198,7 @@ def test_c7_like_is_equivalence_within_the_margin_not_two_standard_errors():
     for d, like in ((0.02, True), (0.04, False)):
         res = prq_runs()
         res.gains[0] = np.repeat((g1 + d)[:, None], K, axis=1)
-        assert sec62.c7(res, scratch(g1))["readings"]["like (TOST)"] is like
+        assert fig4("C7", res, scratch(g1))["readings"]["like (TOST)"] is like
 
 
 def c8_W(w234=0.03, w5_final=0.15, omega_500=0.31, late_bump=None):
@@ -223,7 +234,7 @@ def runs_with(W=None, P=None):
 
 def test_c8_passes_and_each_part_fails_alone():
     good = runs_with()
-    assert sec62.c8(good, good)["verdict"] == "reproduced"
+    assert fig5("C8", good, good)["verdict"] == "reproduced"
     # W₂ at 0.06 over episodes 101-900 of 1000: its settled mean (0.06 * 800 + 0.03 * 100) / 900 > 0.05
     for W, part in ((c8_W(late_bump=900), "W2 < 0.05 after episode 100"),
                     (c8_W(w234=0.06), "W3 < 0.05 after episode 100"),
@@ -231,7 +242,7 @@ def test_c8_passes_and_each_part_fails_alone():
                     (c8_W(w5_final=0.09), "final W₅ about 0.15"),
                     (c8_W(omega_500=0.29), "W_Ω > 0.3 at episode 500")):
         bad = runs_with(W=W)
-        rec = sec62.c8(bad, bad)
+        rec = fig5("C8", bad, bad)
         assert rec["verdict"] == "partially reproduced"
         for lab in ("default", "w_omega=greedy"):
             assert part in failing(rec, lab)
@@ -241,13 +252,13 @@ def test_c8_passes_and_each_part_fails_alone():
 
 def test_c8_reading_logic():
     good, bad = runs_with(), runs_with(W=c8_W(omega_500=0.25))
-    rec = sec62.c8(bad, good, ("default", "w_omega=greedy"))
+    rec = fig5("C8", bad, good, ("default", "w_omega=greedy"))
     assert rec["verdict"] == "reproduced under another reading"
     assert rec["readings"] == {"default": False, "w_omega=greedy": True}
     assert rec["reading"]["kind"] == "a reading of the model" and rec["reading"]["model"] == {"w_omega": "greedy"}
     assert "holds under w_omega=greedy (a reading of the model)" in rec["evidence"]
-    assert sec62.c8(good, bad)["verdict"] == "reproduced"  # the own reading decides first
-    assert sec62.c8(bad, bad)["verdict"] == "partially reproduced"
+    assert fig5("C8", good, bad)["verdict"] == "reproduced"  # the own reading decides first
+    assert fig5("C8", bad, bad)["verdict"] == "partially reproduced"
 
 
 def test_c8_w_omega_as_the_greedy_gain_is_a_looser_rule_for_the_words():
@@ -255,16 +266,16 @@ def test_c8_w_omega_as_the_greedy_gain_is_a_looser_rule_for_the_words():
     own Q at episode 500: above 0.3 while Table 2's running mean is not -> another reading."""
     bad = runs_with(W=c8_W(omega_500=0.25))
     ck = Checkpoints(np.array([100, 500]), np.array([[0.1] * RUNS, [0.35] * RUNS]))
-    rec = sec62.c8(bad, bad, checkpoints=[ck, ck])
+    rec = fig5("C8", bad, bad, checkpoints=[ck, ck])
     assert rec["verdict"] == "reproduced under another reading"
     assert rec["reading"]["kind"] == "a looser rule for the claim's words"
     assert rec["measured"]["default"]["greedy_gain_500"]["mean"] == pytest.approx(0.35)
     assert list(rec["readings"]) == ["default", "default, W_Ω as the greedy gain", "w_omega=greedy"]
     low = Checkpoints(np.array([100, 500]), np.array([[0.1] * RUNS, [0.29] * RUNS]))
-    assert sec62.c8(bad, bad, checkpoints=[low, low])["verdict"] == "partially reproduced"
+    assert fig5("C8", bad, bad, checkpoints=[low, low])["verdict"] == "partially reproduced"
     # the other parts still count under the greedy-gain reading
     worse = runs_with(W=c8_W(omega_500=0.25, w5_final=0.3))
-    assert sec62.c8(worse, worse, checkpoints=[ck, ck])["verdict"] == "partially reproduced"
+    assert fig5("C8", worse, worse, checkpoints=[ck, ck])["verdict"] == "partially reproduced"
 
 
 def test_omega_largest_from():
@@ -280,7 +291,7 @@ def test_c9_passes_and_each_part_fails_alone():
     """Each part fails alone, except (c): P sums to 1, so a past policy at 0.01 or more leaves
     P(Π_Ω) at 0.99 or less and (e) fails with it."""
     good = runs_with()
-    rec = sec62.c9(good, good)
+    rec = fig5("C9", good, good)
     assert rec["verdict"] == "reproduced"
     assert rec["measured"]["default"]["omega_from_median"] == 401
     for P, part in ((c9_P(start=0.25), "all 0.2 in episode 1"),
@@ -288,8 +299,8 @@ def test_c9_passes_and_each_part_fails_alone():
                     (c9_P(cross=700), "P(Π_Ω) largest from an episode in [200, 600]"),
                     (c9_P(cross=150), "P(Π_Ω) largest from an episode in [200, 600]")):
         bad = runs_with(P=P)
-        assert failing(sec62.c9(bad, bad), "default") == {part}, part
-    assert failing(sec62.c9(*[runs_with(P=c9_P(others_final=0.01))] * 2), "default") == {
+        assert failing(fig5("C9", bad, bad), "default") == {part}, part
+    assert failing(fig5("C9", *[runs_with(P=c9_P(others_final=0.01))] * 2), "default") == {
         "final P(Π₂,₃,₄) < 0.01", "final P(Π_Ω) > 0.99"}
 
 
@@ -298,7 +309,7 @@ def test_c9_one_locked_out_run_of_four_is_inconclusive_and_counted():
     that reaches above 0.99 (one-sided test not significant either way)."""
     bad = runs_with(P=c9_P(locked_runs=1))
     good = runs_with()
-    rec = sec62.c9(bad, good, ("default", "w_omega=greedy"))
+    rec = fig5("C9", bad, good, ("default", "w_omega=greedy"))
     assert rec["verdict"] == "reproduced under another reading"
     assert by(rec, "default")["final P(Π_Ω) > 0.99"] == "inconclusive"
     m = rec["measured"]["default"]

@@ -95,7 +95,7 @@ def test_a_paper_like_run_reproduces_every_claim():
     ((1, 14, 25, 40, 44), "δ = 1: almost all"),
 ])
 def test_c10_each_part_fails(sizes, part):
-    rec = v.c10({"default": run(sizes=sizes)})
+    rec = v.verdict("C10", {"default": run(sizes=sizes)})
     assert rec["verdict"] == "partially reproduced" and failing(rec) == [part]
     assert f"{part}: fails" in rec["evidence"]
 
@@ -103,11 +103,11 @@ def test_c10_each_part_fails(sizes, part):
 @pytest.mark.parametrize("sizes", [(1, 11, 25, 40, 45), (1, 17, 25, 40, 50)])
 def test_c10_boundaries_hold(sizes):
     """[11, 17] and "at least 45" are closed: the same size in every execution is exact."""
-    assert v.c10({"default": run(sizes=sizes)})["verdict"] == "reproduced"
+    assert v.verdict("C10", {"default": run(sizes=sizes)})["verdict"] == "reproduced"
 
 
 def test_c10_a_mean_on_the_band_edge_with_spread_is_inconclusive():
-    rec = v.c10({"default": run(sizes=(1, np.array([10, 11, 12, 11]), 25, 40, 45))})
+    rec = v.verdict("C10", {"default": run(sizes=(1, np.array([10, 11, 12, 11]), 25, 40, 45))})
     assert outcome(rec, "δ = 0.25: about 14") == "inconclusive" and rec["verdict"] == "inconclusive"
 
 
@@ -115,8 +115,8 @@ def test_c10_a_mean_on_the_band_edge_with_spread_is_inconclusive():
 def test_c11_more_than_half_the_rooms_with_exactly_one():
     eight = [*range(8)] + [8] * 6  # 8 rooms with one policy, one room with six
     seven = [*range(7)] + [7] * 7
-    assert v.c11({"default": run(core_rooms=eight)})["verdict"] == "reproduced"
-    rec = v.c11({"default": run(core_rooms=seven)})
+    assert v.verdict("C11", {"default": run(core_rooms=eight)})["verdict"] == "reproduced"
+    rec = v.verdict("C11", {"default": run(core_rooms=seven)})
     assert rec["verdict"] == "not reproduced" and failing(rec) == ["most rooms: exactly one"]
     m = rec["measured"]["default"]
     assert m["one"]["mean"] == 7 and m["several"]["mean"] == 1 and m["none"]["mean"] == 7
@@ -133,7 +133,7 @@ def test_c11_more_than_half_the_rooms_with_exactly_one():
     ((0.23, 0.25, 0.25, 0.25, 0.25), 0.15, "δ = 0: around 0.16"),
 ])
 def test_c12_each_part_fails(end, start, part):
-    rec = v.c12({"default": run(end=end, start=start)})
+    rec = v.verdict("C12", {"default": run(end=end, start=start)})
     assert rec["verdict"] == "partially reproduced" and failing(rec) == [part]
 
 
@@ -142,10 +142,10 @@ def test_c12_no_significant_differences_is_equivalence_within_the_margin():
     4 executions: 1.1 SE from the margin, neither inside nor outside: inconclusive (the
     old rule, "no pair beyond 2.64 SE", called it reproduced; a gap of 0.05 is 2.2 SE
     beyond the margin, short of the 5 % / 6 needed to fail: inconclusive too)."""
-    assert outcome(v.c12({"default": run()}), "no significant differences") is True
-    assert outcome(v.c12({"default": run(end=(0.16, 0.25, 0.25, 0.25, 0.27))}),
+    assert outcome(v.verdict("C12", {"default": run()}), "no significant differences") is True
+    assert outcome(v.verdict("C12", {"default": run(end=(0.16, 0.25, 0.25, 0.25, 0.27))}),
                    "no significant differences") == "inconclusive"
-    assert outcome(v.c12({"default": run(end=(0.16, 0.25, 0.25, 0.25, 0.30))}),
+    assert outcome(v.verdict("C12", {"default": run(end=(0.16, 0.25, 0.25, 0.25, 0.30))}),
                    "no significant differences") == "inconclusive"
 
 
@@ -153,36 +153,36 @@ def test_c12_no_significant_differences_is_equivalence_within_the_margin():
 def test_c13_each_part_fails_and_the_reading_without_random():
     paper = {"default": run()}
     # (a) random at almost 0 (Fig. 2): fails "all strategies" only, holds "without random"
-    rec = v.c13(paper, scratch(random=0.02))
+    rec = v.verdict("C13", paper, scratch(random=0.02))
     assert rec["verdict"] == "reproduced under another reading"
     assert rec["readings"] == {"default / all strategies": False, "default / without random": True}
     assert rec["reading"]["kind"] == "a looser rule for the claim's words"
     assert "holds under default / without random" in rec["evidence"]
     # (b) PLPR at 0.15 over scratch at 0.12: 1.25 ×, and no bootstrap draw of 4 executions can
     # reach 1.7 (0.165 / 0.105 = 1.57); delta = 0 at 0.16 still beats it
-    rec = v.c13({"default": run(end=(0.16, 0.15, 0.15, 0.15, 0.15))}, scratch())
+    rec = v.verdict("C13", {"default": run(end=(0.16, 0.15, 0.15, 0.15, 0.15))}, scratch())
     assert rec["verdict"] == "partially reproduced"
     assert rec["parts_by_reading"]["default / all strategies"] == {
         "scratch in [0.09, 0.15]": True, "PLPR ≥ 1.7 × each": False, "δ = 0 beats each": True}
     # (c) delta = 0 at 0.10, 0.02 below scratch (2.2 SE: one-sided p < 0.05)
-    rec = v.c13({"default": run(end=(0.10, 0.25, 0.25, 0.25, 0.25))}, scratch())
+    rec = v.verdict("C13", {"default": run(end=(0.10, 0.25, 0.25, 0.25, 0.25))}, scratch())
     assert rec["parts_by_reading"]["default / without random"]["δ = 0 beats each"] is False
     # ... and 0.02 above is enough
-    assert v.c13({"default": run(end=(0.14, 0.25, 0.25, 0.25, 0.25))}, scratch())["verdict"] == "reproduced"
+    assert v.verdict("C13", {"default": run(end=(0.14, 0.25, 0.25, 0.25, 0.25))}, scratch())["verdict"] == "reproduced"
 
 
 # ------------------------------------------------------------ the readings
 def test_readings_first_is_the_runs_own():
     good, bad = run(), run(sizes=(1, 14, 25, 40, 44))
-    rec = v.c10({"default": good, "w_omega=greedy": bad})
+    rec = v.verdict("C10", {"default": good, "w_omega=greedy": bad})
     assert rec["verdict"] == "reproduced"
     assert rec["readings"] == {"default": True, "w_omega=greedy": False}
-    rec = v.c10({"default": bad, "w_omega=greedy": good, "nu_sec63=0.05": bad})
+    rec = v.verdict("C10", {"default": bad, "w_omega=greedy": good, "nu_sec63=0.05": bad})
     assert rec["verdict"] == "reproduced under another reading"
     assert rec["reading"] == {"label": "w_omega=greedy", "kind": "a reading of the model",
                               "model": {"w_omega": "greedy"}, "words": None}
     assert "holds under w_omega=greedy (a reading of the model)" in rec["evidence"]
-    rec = v.c10({"default": bad, "w_omega=greedy": bad})
+    rec = v.verdict("C10", {"default": bad, "w_omega=greedy": bad})
     assert rec["verdict"] == "partially reproduced"
     assert failing(rec, "default") == failing(rec, "w_omega=greedy") == ["δ = 1: almost all"]
     assert set(rec["measured"]) == {"default", "w_omega=greedy"}
@@ -190,7 +190,7 @@ def test_readings_first_is_the_runs_own():
 
 def test_by_reading_lists_each_reading_and_its_parts():
     good, bad = run(), run(sizes=(1, 10, 25, 40, 44))
-    t = v.by_reading(v.c10({"default": bad, "w_omega=greedy": good}))
+    t = v.by_reading(v.verdict("C10", {"default": bad, "w_omega=greedy": good}))
     top = t.columns.levels[0][0]
     assert top.startswith("C10: reproduced under another reading (At 4 runs, not the paper's scale")
     assert list(t.index) == ["default", "w_omega=greedy"]
@@ -201,7 +201,7 @@ def test_by_reading_lists_each_reading_and_its_parts():
 
 
 def test_c13_labels_cross_the_runs_readings_with_the_words_readings():
-    rec = v.c13({"default": run(sizes=PAPER_SIZES, end=(0.13, 0.25, 0.25, 0.25, 0.25)),
+    rec = v.verdict("C13", {"default": run(sizes=PAPER_SIZES, end=(0.13, 0.25, 0.25, 0.25, 0.25)),
                  "nu_sec63=0.05": run()}, scratch(random=0.02))
     assert list(rec["readings"]) == ["default / all strategies", "default / without random",
                                      "nu_sec63=0.05 / all strategies", "nu_sec63=0.05 / without random"]

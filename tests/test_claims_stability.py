@@ -82,6 +82,8 @@ def test_the_batch_of_subsets_gives_each_subsets_own_verdict(cid):
     the rule gives on that subset alone."""
     data = stability.load(R100 / "runs.npz")[cid]
     lengths = sorted({len(v) for k, v in data.items() if not k.startswith("fixed:") and np.ndim(v) > 0})
+    if not lengths:
+        pytest.skip(f"{cid} reads no per-run value: every subset is the whole measurement")
     rng = np.random.default_rng(7)
     picks = {n: np.sort(rng.permuted(np.tile(np.arange(n), (12, 1)), axis=1)[:, :10], axis=1) for n in lengths}
     batch = stability.judge(RULES[cid].readings_of(stability.batch(data, picks)))["verdict"]

@@ -92,7 +92,7 @@ def test_records_are_the_claim_functions_own_on_every_other_setting(tiny):
         th = P.theorems(cfg, s)
         c14 = any(v["c14_premises"] for v in r["deltas"].values())
         c15 = any(v["c15_premise"] for v in r["deltas"].values())
-        for cid, rec, tested in (("C14", sec52.c14(th), c14), ("C15", sec52.c15(th), c15)):
+        for cid, rec, tested in (("C14", sec52.verdict("C14", th), c14), ("C15", sec52.verdict("C15", th), c15)):
             assert (rec["verdict"] != "premises not met") == tested
             want.append((f"{cid}@{s.name}", rec["verdict"], rec["measured"]))
     got = [(rec["id"], rec["verdict"], rec["measured"]) for rec in res["claims"]]
@@ -100,7 +100,7 @@ def test_records_are_the_claim_functions_own_on_every_other_setting(tiny):
 
 
 def test_at_names_the_setting_and_keeps_the_rules_record():
-    rec = sec52.c14(_theorems_all_hold())
+    rec = sec52.verdict("C14", _theorems_all_hold())
     out = P.at(rec, P.Setting("fourrooms", 2000))
     assert out["id"] == "C14@fourrooms-K2000" and out["setting"] == "fourrooms-K2000"
     assert out["verdict"] == rec["verdict"] == "reproduced" and out["measured"] == rec["measured"]

@@ -159,7 +159,7 @@ def render() -> str:
     (:mod:`prlib.paper.claims.table`) and its findings, in the table's order."""
     from .table import FINDINGS_TABLE, TABLE
 
-    rule_hashes()  # the section modules register their rules
+    rule_hashes()  # every claim of the table has its rule
     parts = [INTRO]
     for mod_name, nb in SECTIONS.items():
         mod = importlib.import_module(f"prlib.paper.claims.{mod_name}")

@@ -400,29 +400,10 @@ def window_stats(gains, start: int, stop: int) -> dict:
 
 
 # ------------------------------------------------------------------ the rules' registry
-#: claim id -> its public claim function (``.from_data`` the rule applied to the per-run
-#: values alone; the rule's words and constants are ``TABLE[cid]``, prlib.paper.claims.table).
+#: claim id -> its rule (:class:`Rule`: ``.from_data`` the record from the per-run values,
+#: ``.readings_of`` the readings; the rule's words, constants and judge spec are
+#: ``TABLE[cid]``, prlib.paper.claims.table), registered for every claim of the table.
 RULES: dict = {}
-
-
-def rule(cid: str, from_data, readings_of=None):
-    """Register a claim function as ``cid``'s rule: ``from_data(data)`` applies it to the
-    per-run values (``name -> array``, first axis the runs; a name starting with
-    ``fixed:`` is not a per-run value), so that :mod:`prlib.paper.claims.stability` can apply it
-    to a subset of the runs.  ``readings_of(data)`` gives the readings :func:`judge`
-    takes (the parts under each), computed on a batch of subsets at once when the values
-    carry a batch axis after the runs' (:mod:`prlib.paper.claims.stability`)."""
-    from .table import TABLE
-
-    if cid not in TABLE:
-        raise ValueError(f"cid: {cid!r} is not in the claims' table")
-
-    def deco(fn):
-        fn.cid, fn.from_data, fn.readings_of = cid, from_data, readings_of
-        fn.constants = TABLE[cid]["constants"]
-        RULES[cid] = fn
-        return fn
-    return deco
 
 
 def labelled(data: dict) -> tuple[list[str], dict]:
@@ -442,3 +423,498 @@ def flatten(per: dict) -> dict:
     for i, vals in enumerate(per.values()):
         data.update({f"r{i}:{k}": np.asarray(v) for k, v in vals.items()})
     return data
+
+
+# ------------------------------------------------------------------ the table's judge
+# Every claim of Sec. 6 says in its table entry (``TABLE[cid]["judge"]``) which values its
+# parts read, which test decides each, under which readings, and how its ``measured`` and
+# ``ours`` are put together; :func:`readings_of` and :func:`record` read that spec, so one
+# judge serves every claim.  A section module only computes the per-run values (its
+# ``values`` functions: name -> array, first axis the runs, ``fixed:`` names not per run).
+#
+# A spec names a value by its key (formatted with the context first: ``"{lib}:early"``),
+# or computes one by a *measure*, a tuple ``(kind, *args)`` of a kind in :data:`MEASURES`;
+# a number in a spec is a literal, a name of the context (the claim's constants, ``let``,
+# the variables of an ``each``) or a measure.
+
+#: The tests a part spec may name, as the functions above.
+PART_TESTS = {"above": above, "greater": greater, "equivalent": equivalent, "not_above": not_above,
+              "not_below": not_below, "band": band, "ratio": ratio_above, "median_band": median_band,
+              "exact": exact, "all_of": all_of}
+#: measure kind -> fn(scope, *args): a quantity computed from a scope's values.
+MEASURES: dict = {}
+
+
+def measure(kind: str):
+    """Register a measure kind (a quantity several claims compute the same way)."""
+    def deco(fn):
+        MEASURES[kind] = fn
+        return fn
+    return deco
+
+
+class Scope:
+    """What a spec is evaluated against: one reading's values (``vals``), the claim's whole
+    data (``data``: values not per reading, ``fixed:`` ones), the context of names, and the
+    run's own parts once judged (for ``measured``)."""
+
+    def __init__(self, data: dict, vals: dict, ctx: dict, parts=None, labels=None, per=None):
+        self.data, self.vals, self.ctx, self.parts = data, vals, ctx, parts
+        self.labels, self.per = labels, per
+
+    def but(self, **ctx) -> "Scope":
+        return Scope(self.data, self.vals, {**self.ctx, **ctx}, self.parts, self.labels, self.per)
+
+    def at(self, label: str) -> "Scope":
+        return Scope(self.data, self.per[label], {**self.ctx, "label": label}, self.parts, self.labels, self.per)
+
+    def text(self, s: str) -> str:
+        return s.format(**self.ctx)
+
+    def key(self, k: str):
+        k = self.text(k)
+        return self.vals[k] if k in self.vals else self.data[k]
+
+    def value(self, spec):
+        """A value spec: a key, or a measure."""
+        return self.key(spec) if isinstance(spec, str) else self.eval(spec)
+
+    def number(self, spec):
+        """A number spec: a literal, a name of the context, or a measure."""
+        if isinstance(spec, str):
+            return self.ctx[spec]
+        return self.eval(spec) if isinstance(spec, tuple) else spec
+
+    def eval(self, spec):
+        """A measure's quantity; a dict of specs, each evaluated (a ``"*"`` entry merged in)."""
+        if isinstance(spec, dict):
+            out = {}
+            for k, v in spec.items():
+                if k == "*":
+                    out.update(self.eval(v))
+                else:
+                    out[self.text(k)] = self.eval(v)
+            return out
+        if isinstance(spec, tuple) and spec and isinstance(spec[0], str) and spec[0] in MEASURES:
+            return MEASURES[spec[0]](self, *spec[1:])
+        return spec
+
+    def items(self, src) -> list:
+        """A list an ``each`` runs over: literal, a constant's name, ``{"keys": prefix}`` (the
+        value names with that prefix, in their order; ``but`` drops some, ``as`` converts,
+        ``sort``), ``{"pairs": src}`` (every pair i < j), ``{"steps": src}`` (each with the next)
+        or ``{"deltas": key}`` (the deltas a value lists, as text)."""
+        if isinstance(src, str):
+            src = self.ctx[src]
+        if not isinstance(src, dict):
+            return list(src)
+        if "pairs" in src:
+            x = self.items(src["pairs"])
+            return [(a, b) for i, a in enumerate(x) for b in x[i + 1:]]
+        if "steps" in src:
+            x = self.items(src["steps"])
+            return list(zip(x, x[1:]))
+        if "deltas" in src:  # the deltas a value lists, as the keys name them ("0.25")
+            return [f"{float(d):g}" for d in np.atleast_1d(self.data[src["deltas"]])]
+        pre = src["keys"]
+        but = src.get("but", ())
+        but = self.ctx[but] if isinstance(but, str) else but
+        names = [k[len(pre):] for k in (*self.vals, *(k for k in self.data if k not in self.vals))
+                 if k.startswith(pre) and k[len(pre):] not in but]
+        names = [src["as"](k) for k in names] if "as" in src else names
+        return sorted(names) if src.get("sort") else names
+
+    def each(self, binds: dict):
+        """The scopes of an ``each``: ``{"a,b": src}`` binds a and b to each item's two parts."""
+        ((names, src),) = binds.items()
+        names = [n.strip() for n in names.split(",")]
+        for item in self.items(src):
+            yield self.but(**dict(zip(names, item if len(names) > 1 else (item,))))
+
+
+# ---- measures
+@measure("mean")
+def _mean(s, key):
+    return float(np.mean(s.value(key)))
+
+
+@measure("run_mean_of")
+def _run_mean_of(s, key):
+    """``value.mean()`` as numpy gives it (a part's value)."""
+    return s.value(key).mean()
+
+
+@measure("std")
+def _std(s, key):
+    return float(np.std(s.value(key)))
+
+
+@measure("spread")
+def _spread(s, key):
+    return spread(s.value(key))
+
+
+@measure("median")
+def _median(s, key):
+    return float(np.median(s.value(key)))
+
+
+@measure("min")
+def _min(s, key):
+    return np.min(s.value(key))
+
+
+@measure("run_mean")
+def _run_mean(s, key):
+    """The mean over runs, per item (a value with one column per item: W₂, W₃, W₄)."""
+    return np.asarray(s.value(key)).mean(axis=0)
+
+
+@measure("largest_run_mean")
+def _largest_run_mean(s, key):
+    return np.asarray(s.value(key)).mean(axis=0).max()
+
+
+@measure("column")
+def _column(s, key, i):
+    """The i-th item of each run's value (a value with one column per item)."""
+    return np.asarray(s.value(key), dtype=float)[..., s.number(i)]
+
+
+@measure("int")
+def _int(s, key):
+    return int(s.value(key))
+
+
+@measure("float")
+def _float(s, key):
+    return float(s.value(key))
+
+
+@measure("length")
+def _length(s, key):
+    return len(s.value(key))
+
+
+@measure("constant")
+def _constant(s, name):
+    return s.ctx[name]
+
+
+@measure("item")
+def _item(s, name, i):
+    return s.ctx[name][i]
+
+
+@measure("plus")
+def _plus(s, a, b):
+    return s.number(a) + s.number(b)
+
+
+@measure("times")
+def _times(s, a, b):
+    return s.number(a) * s.number(b)
+
+
+@measure("over")
+def _over(s, a, b):
+    return s.number(a) / s.number(b)
+
+
+@measure("count_above")
+def _count_above(s, key, threshold):
+    return int((np.asarray(s.value(key)) > s.number(threshold)).sum())
+
+
+@measure("ratio_of_means")
+def _ratio_of_means(s, a, b):
+    return float(np.mean(s.value(a)) / np.asarray(s.value(b), dtype=float).mean())
+
+
+@measure("all")
+def _all(s, key):
+    return np.all(s.value(key))
+
+
+@measure("both")
+def _both(s, a, b):
+    return s.value(a) and s.value(b)
+
+
+@measure("bool")
+def _bool(s, key):
+    return bool(s.value(key))
+
+
+@measure("minus")
+def _minus(s, a, b):
+    return s.number(a) - s.number(b)
+
+
+@measure("at_most")
+def _at_most(s, x, bound):
+    return s.value(x) <= s.number(bound)
+
+
+@measure("at_least")
+def _at_least(s, x, bound):
+    return s.value(x) >= s.number(bound)
+
+
+@measure("more_than")
+def _more_than(s, x, bound):
+    return s.value(x) > s.number(bound)
+
+
+@measure("every_run_is")
+def _every_run_is(s, key, target, items: bool = False):
+    """Every run's value is ``target`` (each of its items too, with ``items``), up to rounding."""
+    x = np.asarray(s.value(key), dtype=float)
+    return np.all(np.abs(x - s.number(target)) <= 1e-12, axis=(0, -1) if items else 0)
+
+
+@measure("mean_of_runs")
+def _mean_of_runs(s, key):
+    """The mean over runs, or None on a batch of subsets (a value then has more axes)."""
+    x = np.asarray(s.value(key), dtype=float)
+    return x.mean() if x.ndim == 1 else None
+
+
+@measure("highest_mean")
+def _highest_mean(s, prefix, name):
+    """``prefix + name``'s mean over runs is above every other ``prefix`` value's (per subset)."""
+    others = [k for k in s.items({"keys": prefix}) if k != name]
+    a = s.key(prefix + name)
+    return np.all([a.mean(axis=0) > s.key(prefix + o).mean(axis=0) for o in others], axis=0)
+
+
+@measure("best")
+def _best(s, binds, spec):
+    """The item of ``binds`` whose ``spec`` is largest."""
+    ((names, _),) = binds.items()
+    return max(s.each(binds), key=lambda t: t.eval(spec)).ctx[names]
+
+
+@measure("least")
+def _least(s, binds, spec):
+    return min(t.eval(spec) for t in s.each(binds))
+
+
+@measure("most")
+def _most(s, binds, spec):
+    return max(t.eval(spec) for t in s.each(binds))
+
+
+@measure("interval")
+def _interval(s, key, digits: int = 3):
+    """The mean over runs and its 95 % t-interval, as text: "0.123 [0.100, 0.146]"."""
+    m, (lo, hi) = mean_ci(s.value(key))
+    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+@measure("part")
+def _part_of(s, i, field):
+    """The ``field`` ("value", "interval") of the run's own i-th part."""
+    return s.parts[i][field]
+
+
+@measure("text")
+def _text(s, template, *named):
+    """``template`` formatted with the context and ``named`` = ((name, spec), ...), each
+    evaluated in turn (a later one may read an earlier one)."""
+    for name, spec in named:
+        s = s.but(**{name: s.eval(spec)})
+    return s.text(template)
+
+
+@measure("join")
+def _join(s, sep, binds, spec):
+    """``spec`` for each item of ``binds`` (``{"label": "readings"}``: each reading's values),
+    joined by ``sep``."""
+    if binds == {"label": "readings"}:
+        return sep.join(s.at(lab).eval(spec) for lab in s.labels)
+    return sep.join(t.eval(spec) for t in s.each(binds))
+
+
+@measure("concat")
+def _concat(s, *specs):
+    return "".join(s.eval(x) for x in specs)
+
+
+@measure("if")
+def _if(s, key, spec, otherwise=""):
+    """``spec`` where the values have ``key``, else ``otherwise``."""
+    return s.eval(spec) if s.text(key) in s.vals else otherwise
+
+
+@measure("by")
+def _by(s, binds, key, spec):
+    """{key: spec} for each item of ``binds``."""
+    return {t.text(key): t.eval(spec) for t in s.each(binds)}
+
+
+@measure("each_value")
+def _each_value(s, kind):
+    """{name: measure of it} for each of the reading's values."""
+    return {k: MEASURES[kind](s, k) for k in s.vals}
+
+
+@measure("fixed")
+def _fixed(s, prefix):
+    """{name: int} of the whole-data values named ``prefix`` + name."""
+    return {k[len(prefix):]: int(v) for k, v in s.data.items() if k.startswith(prefix)}
+
+
+@measure("per_reading")
+def _per_reading(s, spec):
+    """{label: spec evaluated on that reading's values} (marks a ``measured`` entry to merge)."""
+    return {lab: s.at(lab).eval(spec) for lab in s.labels}
+
+
+# ---- parts and readings
+def _parts(s: Scope, specs: list) -> list[dict]:
+    """The parts of a reading: each spec a part, or ``{"each": binds, "parts": [...]}``."""
+    out = []
+    for p in specs:
+        if "parts" in p:
+            for t in s.each(p["each"]):
+                out += _parts(t, p["parts"])
+        else:
+            out.append(_one_part(s, p))
+    return out
+
+
+def _one_part(s: Scope, p: dict) -> dict:
+    name, words, test = s.text(p["part"]), s.text(p["rule"]), p["test"]
+    fn = PART_TESTS[test]
+    if test == "all_of":
+        return all_of(name, words, [_one_part(t, p["of"]) for t in s.each(p["each"])])
+    if test == "exact":
+        return exact(name, words, s.eval(p["ok"]), s.eval(p.get("value")))
+    if test == "above":
+        return above(name, words, s.value(p["x"]), s.number(p["threshold"]), below=p.get("below", False),
+                     or_equal=p.get("or_equal", False))
+    if test in ("band", "median_band"):
+        return fn(name, words, s.value(p["x"]), *s.number(p["band"]))
+    a, b = s.value(p["a"]), s.value(p["b"])
+    if test == "greater":
+        return greater(name, words, a, b)
+    if test == "ratio":
+        return ratio_above(name, words, a, b, s.number(p["threshold"]))
+    if test == "equivalent" and "alpha_out" in p:
+        return equivalent(name, words, a, b, s.number(p["margin"]), alpha_out=s.number(p["alpha_out"]))
+    return fn(name, words, a, b, s.number(p["margin"]))
+
+
+def _scope(cid: str, data: dict) -> Scope:
+    """The claim's whole-data scope: its constants, :data:`EQ_MARGIN`, :data:`ALPHA` and its
+    ``let`` in the context; per-reading values (:func:`labelled`) where the data has them."""
+    from .table import TABLE
+
+    e = TABLE[cid]
+    spec = e["judge"]
+    s = Scope(data, data, {**e["constants"], "EQ_MARGIN": EQ_MARGIN, "ALPHA": ALPHA})
+    if "fixed:labels" in data:
+        s.labels, s.per = labelled(data)
+        s.vals, s.ctx["own"] = s.per[s.labels[0]], s.labels[0]
+    for name, v in spec.get("let", {}).items():
+        s = s.but(**{name: s.number(v)})
+    return s
+
+
+def readings_of(cid: str, data: dict) -> dict:
+    """:func:`judge`'s readings of ``cid`` on ``data``, from its table entry: each reading
+    spec gives one reading (``over`` "own", the run's own values, the default), one per
+    other reading of the model (``over`` "others") or one per reading (``over`` "every",
+    the first the run's own), each again per item of its ``each``."""
+    from .table import TABLE
+
+    s = _scope(cid, data)
+    out = {}
+    for r in TABLE[cid]["judge"]["readings"]:
+        if "if" in r and r["if"] not in s.vals:
+            continue
+        over = r.get("over", "own")
+        labels = [s.ctx.get("own")] if over == "own" else s.labels[1:] if over == "others" else s.labels
+        for lab in labels:
+            t = s if lab is None else s.at(lab)
+            model = model_reading(lab) if lab is not None and lab != s.ctx.get("own") else None
+            for u in (t.each(r["each"]) if "each" in r else (t,)):
+                reading = {"parts": _parts(u, r["parts"])}
+                if over != "own":
+                    reading["model"] = model
+                words = r.get("words")
+                if words and all(u.ctx.get(k) == v for k, v in r.get("words_when", {}).items()):
+                    reading["words"] = {k: u.text(v) for k, v in words.items()}
+                out[u.text(r["label"])] = reading
+    return out
+
+
+def theorem(cid: str, data: dict) -> tuple[str, list[dict], list[str]]:
+    """A theorem's verdict (C14, C15) from its table entry: at each delta of its ``each``
+    the ``premises`` and the ``result``, each an exact part; "reproduced" if the result holds
+    at every delta whose premises hold, "not reproduced" if it fails at one, "premises not
+    met" where they hold at no delta.  Returns (verdict, parts, the deltas tested)."""
+    from .table import TABLE
+
+    spec = TABLE[cid]["judge"]
+    parts, tested, results = [], [], {}
+    for t in _scope(cid, data).each(spec["each"]):
+        prem = [_one_part(t, p) for p in spec["premises"]]
+        res = _one_part(t, spec["result"])
+        parts += prem + [res]
+        k = t.ctx["k"]
+        if all(p["holds"] for p in prem):
+            tested.append(k)
+        results[k] = res["holds"]
+    if not tested:
+        return "premises not met", parts, tested
+    return ("reproduced" if all(results[k] for k in tested) else "not reproduced"), parts, tested
+
+
+def record(cid: str, data: dict) -> dict:
+    """``cid``'s claims.json record from its per-run values: its parts under every reading,
+    the verdict (:func:`judge`), ``measured`` and ``ours`` as its table entry puts them."""
+    from . import claim, judged
+    from .table import TABLE
+
+    spec = TABLE[cid]["judge"]
+    if spec.get("kind") == "theorem":  # its numbers and evidence are the theorem's measurements
+        verdict, parts, _ = theorem(cid, data)
+        return claim(cid, {}, verdict, "", parts=parts)
+    j = judge(readings_of(cid, data))
+    s = _scope(cid, data)
+    s.parts = j["parts"]
+    runs = spec.get("runs")
+    return judged(cid, j, s.eval(spec["measured"]), ours=s.eval(spec["ours"]), data=data,
+                  runs=None if runs is None else len(s.value(runs)))
+
+
+def records(values: dict) -> list[dict]:
+    """The records of a section's values (claim id -> its per-run values), in their order."""
+    return [record(cid, data) for cid, data in values.items()]
+
+
+class Rule:
+    """A claim's rule as :mod:`prlib.paper.claims.stability` applies it: ``from_data(data)``
+    its record, ``readings_of(data)`` its readings (a batch of subsets at once)."""
+
+    def __init__(self, cid: str):
+        from .table import TABLE
+
+        self.cid, self.constants = cid, TABLE[cid]["constants"]
+        self.from_data = lambda data: record(cid, data)
+        # a theorem's verdict is not judge()'s: its subsets are judged one by one
+        theorem_kind = TABLE[cid]["judge"].get("kind") == "theorem"
+        self.readings_of = None if theorem_kind else (lambda data: readings_of(cid, data))
+
+
+def _register_table() -> None:
+    from .table import TABLE
+
+    for cid, e in TABLE.items():
+        if "judge" in e:
+            RULES[cid] = Rule(cid)
+
+
+_register_table()

@@ -26,8 +26,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import claim, frame
-from .table import constant
-from .rules import exact, mean_se, rule
+from .table import TABLE, constant
+from .rules import mean_se, theorem
 
 #: Tolerance of the theorem checks: eta >= 0.95 and W_Pi >= 0.95 W* for "properly executed
 #: with confidence 1", at most 5 % one-way pairs for "symmetric", at least 95 % of the
@@ -133,13 +133,13 @@ def theorem3(th) -> dict:
     return out
 
 
-# ------------------------------------------------------------------ the claims
-def _data(th) -> dict:
-    """The per-execution values C14 and C15 read, per delta: ``proper:<d>`` (every
-    PRQ-Learning run of the execution properly executed), ``basis:<d>`` (its final library a
-    delta-Basis-Library), ``optimal3:<d>`` (every held-out run of its library within 5 % of
-    optimal), ``holds3:<d>`` (Eq. 8 on each of its held-out runs); ``fixed:ii:<d>``, premise
-    (ii), is measured over the pairs of tasks, not per execution."""
+# ------------------------------------------------------------------ the values
+def values(th) -> dict:
+    """The per-execution values C14 and C15 read, per delta, once (claim id -> name -> array):
+    ``proper:<d>`` (every PRQ-Learning run of the execution properly executed), ``basis:<d>``
+    (its final library a delta-Basis-Library), ``optimal3:<d>`` (every held-out run of its
+    library within 5 % of optimal), ``holds3:<d>`` (Eq. 8 on each of its held-out runs);
+    ``fixed:ii:<d>``, premise (ii), is measured over the pairs of tasks, not per execution."""
     out = {"fixed:deltas": np.asarray(th.deltas, dtype=float)}
     for d, delta in enumerate(th.deltas):
         k = _d(delta)
@@ -149,57 +149,13 @@ def _data(th) -> dict:
             len(th.basis_i[d]), -1).all(axis=1)
         out[f"holds3:{k}"] = np.asarray(th.holds[d], dtype=bool).reshape(len(th.basis_i[d]), -1)
         out[f"fixed:ii:{k}"] = np.bool_(one_way_fraction(th.sim_pairs[d], th.sim_one_way[d]) <= THEORY_TOL)
-    return out
+    return {"C14": out, "C15": dict(out)}
 
 
-def _theorem_parts(data, which: str) -> tuple[str, list[dict], list[str]]:
-    """The verdict of C14 (``which`` = "C14") or C15 from :func:`_data`, its parts per delta
-    and the deltas whose premises hold."""
-    parts, tested, results = [], [], {}
-    for delta in np.atleast_1d(data["fixed:deltas"]):
-        k = _d(delta)
-        if which == "C14":
-            prem = [exact(f"δ = {k}: (i) properly executed", "every PRQ-Learning run of every execution properly "
-                          "executed with confidence 1", data[f"proper:{k}"].all(), data[f"proper:{k}"].mean()),
-                    exact(f"δ = {k}: (ii) symmetric", "at most 5 % one-way similar pairs", bool(data[f"fixed:ii:{k}"]))]
-            res = exact(f"δ = {k}: δ-Basis-Library", "every execution's final library a δ-Basis-Library",
-                        data[f"basis:{k}"].all(), data[f"basis:{k}"].mean())
-        else:
-            prem = [exact(f"δ = {k}: premise", "every reused library a δ-Basis-Library and every held-out run "
-                          "properly executed", data[f"basis:{k}"].all() and data[f"optimal3:{k}"].all(),
-                          data[f"basis:{k}"].mean())]
-            share = float(np.mean(data[f"holds3:{k}"]))
-            res = exact(f"δ = {k}: Eq. 8", "W_Ω > ηδW* in at least 95 % of the held-out runs",
-                        share >= 1 - THEORY_TOL, share)
-        parts += prem + [res]
-        if all(p["holds"] for p in prem):
-            tested.append(k)
-        results[k] = res["holds"]
-    if tested:
-        verdict = "reproduced" if all(results[k] for k in tested) else "not reproduced"
-    else:
-        verdict = "premises not met"
-    return verdict, parts, tested
-
-
-def _c14(data) -> dict:
-    verdict, parts, _ = _theorem_parts(data, "C14")
-    return claim("C14", {}, verdict, "", parts=parts)
-
-
-def _c15(data) -> dict:
-    verdict, parts, _ = _theorem_parts(data, "C15")
-    return claim("C15", {}, verdict, "", parts=parts)
-
-
-@rule("C14", _c14)
-def c14(th) -> dict:
-    """C14: its rule is ``TABLE["C14"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
-    t1 = theorem1(th)
-    data = _data(th)
-    verdict, claim_parts, tested_k = _theorem_parts(data, "C14")
-    tested = [d for d in t1 if _d(d) in tested_k]
-
+# ------------------------------------------------------------------ what a record reports
+def _premises_text(t1: dict, tested: list) -> str:
+    """Theorems 1-2 at each delta: each premise's measured value beside its threshold, the
+    result's, and Theorem 2's level; first where the premises hold (or that they hold nowhere)."""
     def t2(v):
         return "; ".join(f"{r} η {t['eta']:.2f}: 2ηδ = {t['level']:.2f}"
                          + (" > 1" if t["basis_fraction"] is None else f", basis in {_pc(t['basis_fraction'])}")
@@ -219,32 +175,28 @@ def c14(th) -> dict:
     if tested:
         failing = [_d(d) for d in tested if not t1[d]["result"]["holds"]]
         head = "premises hold at δ = " + ", ".join(_d(d) for d in tested)
-        evidence = head + ". " + "; ".join(parts) + (f"; fails at δ = {', '.join(failing)}." if failing else ".")
-    else:
-        fails = [("(i)" if not v["i"]["holds"] else "") + (" (ii)" if not v["ii"]["holds"] else "")
-                 for v in t1.values()]
-        concl = [d for d, v in t1.items() if v["result"]["holds"]]
-        evidence = ("the premises hold at no δ (failing: "
-                    + ", ".join(f"δ = {_d(d)} {f.strip()}" for d, f in zip(t1, fails))
-                    + "); the conclusion "
-                    + (f"held anyway at δ = {', '.join(_d(d) for d in concl)}" if concl else
-                       "did not hold either, at any δ")
-                    + ". " + "; ".join(parts) + ".")
-    ours = (f"proper {', '.join(_pc(v['i']['fraction_proper']) for v in t1.values())}; one-way "
+        return head + ". " + "; ".join(parts) + (f"; fails at δ = {', '.join(failing)}." if failing else ".")
+    fails = [("(i)" if not v["i"]["holds"] else "") + (" (ii)" if not v["ii"]["holds"] else "")
+             for v in t1.values()]
+    concl = [d for d, v in t1.items() if v["result"]["holds"]]
+    return ("the premises hold at no δ (failing: "
+            + ", ".join(f"δ = {_d(d)} {f.strip()}" for d, f in zip(t1, fails))
+            + "); the conclusion "
+            + (f"held anyway at δ = {', '.join(_d(d) for d in concl)}" if concl else
+               "did not hold either, at any δ")
+            + ". " + "; ".join(parts) + ".")
+
+
+def _premises_ours(t1: dict) -> str:
+    return (f"proper {', '.join(_pc(v['i']['fraction_proper']) for v in t1.values())}; one-way "
             f"{', '.join(_pc(v['ii']['one_way_fraction']) for v in t1.values())}; δ-basis "
             f"{', '.join(_pc(v['result']['basis_fraction']) for v in t1.values())} "
             f"(δ = {', '.join(_d(d) for d in t1)})")
-    return claim("C14", {_d(d): v for d, v in t1.items()}, verdict, evidence, ours=ours, parts=claim_parts,
-                 data=data, runs=len(data[f"basis:{_d(th.deltas[0])}"]))
 
 
-@rule("C15", _c15)
-def c15(th) -> dict:
-    """C15: its rule is ``TABLE["C15"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
-    t3 = theorem3(th)
-    data = _data(th)
-    verdict, claim_parts, tested_k = _theorem_parts(data, "C15")
-    tested = [d for d in t3 if _d(d) in tested_k]
+def _bound_text(t3: dict, tested: list) -> str:
+    """Theorem 3 (Eq. 8) at each delta: the share of held-out runs above the bound, and the
+    premise's measured shares; first where the premise holds (or at which deltas Eq. 8 held anyway)."""
     parts = [f"δ = {_d(d)}: W_Ω > ηδW* in {_pc(v['fraction'])} of {v['runs']} runs (η median "
              f"{v['eta_median']:.2f}; η < 0.5 or not measurable in {_pc(v['eta_below_half'])}, the "
              f"others pass in {_pc(v['fraction_eta_at_least_half'])}), > δW* (η = 1) in "
@@ -252,23 +204,41 @@ def c15(th) -> dict:
              f"executions, optimal in {_pc(v['optimal_share'])} of the runs" for d, v in t3.items()]
     if tested:
         failing = [_d(d) for d in tested if not t3[d]["holds"]]
-        evidence = ("premise holds at δ = " + ", ".join(_d(d) for d in tested) + ". "
-                    + "; ".join(parts) + (f"; fails at δ = {', '.join(failing)}." if failing else "."))
-    else:
-        held = [_d(d) for d, v in t3.items() if v["holds"]]
-        failed = [_d(d) for d, v in t3.items() if not v["holds"]]
-        best = max(t3.values(), key=lambda v: v["basis_fraction"])
-        opt = max(t3.values(), key=lambda v: v["optimal_share"])
-        evidence = ("the premise holds at no δ (δ-Basis-Libraries in "
-                    f"{_pc(best['basis_fraction'])} of the executions at best, learned policies within 5 % "
-                    f"of optimal in {_pc(opt['optimal_share'])} of the held-out runs at best); Eq. 8 held "
-                    "anyway (≥ 95 % of the held-out runs) at "
-                    + (f"δ = {', '.join(held)}" if held else "no δ")
-                    + (f" and failed at δ = {', '.join(failed)}" if failed else "")
-                    + ". " + "; ".join(parts) + ".")
-    ours = (f"W_Ω > ηδW* in {', '.join(_pc(v['fraction']) for v in t3.values())} "
+        return ("premise holds at δ = " + ", ".join(_d(d) for d in tested) + ". "
+                + "; ".join(parts) + (f"; fails at δ = {', '.join(failing)}." if failing else "."))
+    held = [_d(d) for d, v in t3.items() if v["holds"]]
+    failed = [_d(d) for d, v in t3.items() if not v["holds"]]
+    best = max(t3.values(), key=lambda v: v["basis_fraction"])
+    opt = max(t3.values(), key=lambda v: v["optimal_share"])
+    return ("the premise holds at no δ (δ-Basis-Libraries in "
+            f"{_pc(best['basis_fraction'])} of the executions at best, learned policies within 5 % "
+            f"of optimal in {_pc(opt['optimal_share'])} of the held-out runs at best); Eq. 8 held "
+            "anyway (≥ 95 % of the held-out runs) at "
+            + (f"δ = {', '.join(held)}" if held else "no δ")
+            + (f" and failed at δ = {', '.join(failed)}" if failed else "")
+            + ". " + "; ".join(parts) + ".")
+
+
+def _bound_ours(t3: dict) -> str:
+    return (f"W_Ω > ηδW* in {', '.join(_pc(v['fraction']) for v in t3.values())} "
             f"(δ = {', '.join(_d(d) for d in t3)})")
-    return claim("C15", {_d(d): v for d, v in t3.items()}, verdict, evidence, ours=ours, parts=claim_parts,
+
+
+#: A theorem's report (its table entry's ``report``): its measurement (per delta), how its
+#: evidence is written from it and the deltas tested, and its short value.
+REPORTS = {"theorem1": (theorem1, _premises_text, _premises_ours),
+           "theorem3": (theorem3, _bound_text, _bound_ours)}
+
+
+def verdict(cid: str, th) -> dict:
+    """One theorem's record (C14 or C15): the verdict and parts of the table's judge
+    (:func:`prlib.paper.claims.rules.theorem`) on :func:`values`, with its report's
+    measurement as ``measured`` and evidence."""
+    measure, text, ours = REPORTS[TABLE[cid]["judge"]["report"]]
+    m, data = measure(th), values(th)[cid]
+    v, parts, tested_k = theorem(cid, data)
+    tested = [d for d in m if _d(d) in tested_k]
+    return claim(cid, {_d(d): x for d, x in m.items()}, v, text(m, tested), ours=ours(m), parts=parts,
                  data=data, runs=len(data[f"basis:{_d(th.deltas[0])}"]))
 
 
@@ -276,7 +246,7 @@ def check(th) -> list[dict]:
     """C14 and C15 from :func:`prlib.paper.experiments.sec52_theory.theorems`' result."""
     if np.asarray(th.eta).ndim != 3 or np.asarray(th.eta).shape[0] != len(th.deltas):
         raise ValueError("th: expected a Theorems result with eta [delta, execution, position]")
-    return [c14(th), c15(th)]
+    return [verdict(cid, th) for cid in ("C14", "C15")]
 
 
 def numbers(th, per_run: bool = False) -> dict:

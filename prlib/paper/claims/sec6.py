@@ -11,16 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import judged
 from ...results import end_window
-from .table import constant
-from .rules import (EQ_MARGIN, above, all_of, band, equivalent, exact, greater, judge, mean_ci, mean_se,
-                    not_above, rule, run_means)
-
-#: C1: random's gain "almost 0".
-C1_MAX = constant("C1", "C1_MAX")
-#: C2: "achieving values of almost 0.1".
-C2_BAND = constant("C2", "C2_BAND")
+from .rules import mean_se, records, run_means
 
 
 def _windows(gains: np.ndarray, curve: str = "window"):
@@ -30,117 +22,16 @@ def _windows(gains: np.ndarray, curve: str = "window"):
     return run_means(gains, a, b, curve), run_means(gains, 0, b - a, curve), gains.mean(axis=1)
 
 
-def _iv(x) -> str:
-    m, (lo, hi) = mean_ci(x)
-    return f"{m:.3f} [{lo:.3f}, {hi:.3f}]"
-
-
-# ------------------------------------------------------------------ C1
-def _c1_readings(data) -> dict:
-    whole, end = data["whole"], data["end"]
-    return {"rule": {"parts": [
-        above("whole run < 0.03", "random's mean gain over the whole run is below 0.03", whole, C1_MAX, below=True),
-        above("end < 0.03", "random's mean gain over the end is below 0.03", end, C1_MAX, below=True)]}}
-
-
-def _c1(data) -> dict:
-    whole, end = data["whole"], data["end"]
-    j = judge(_c1_readings(data))
-    return judged("C1", j, {"whole_run": whole.mean(), "end": end.mean(), "threshold": C1_MAX},
-                  ours=_iv(end), data=data, runs=len(end))
-
-
-@rule("C1", _c1, _c1_readings)
-def c1(res, curve: str = "window") -> dict:
-    """C1: its rule is ``TABLE["C1"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
-    end, _, whole = _windows(res.of("random"), curve)
-    return _c1({"whole": whole, "end": end})
-
-
-# ------------------------------------------------------------------ C2
-def _c2_readings(data) -> dict:
-    end, start = data["end"], data["start"]
-    return {"rule": {"parts": [
-        band("end almost 0.1", f"1-greedy's end mean in [{C2_BAND[0]:g}, {C2_BAND[1]:g}]", end, *C2_BAND),
-        greater("rises", "1-greedy's end mean above its start mean", end, start)]}}
-
-
-def _c2(data) -> dict:
-    end, start = data["end"], data["start"]
-    j = judge(_c2_readings(data))
-    parts = j["parts"]
-    return judged("C2", j, {"start": start.mean(), "end": end.mean(), "end_std": end.std(), "band": C2_BAND,
-                            "rise": parts[1]["value"], "rise_interval": parts[1]["interval"]},
-                  ours=_iv(end), data=data, runs=len(end))
-
-
-@rule("C2", _c2, _c2_readings)
-def c2(res, curve: str = "window") -> dict:
-    """C2: its rule is ``TABLE["C2"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
-    end, start, _ = _windows(res.of("1-greedy"), curve)
-    return _c2({"end": end, "start": start})
-
-
-# ------------------------------------------------------------------ C3
-def _c3_readings(data) -> dict:
-    b_end, g_end, b_all, g_all = data["b_end"], data["g_end"], data["b_all"], data["g_all"]
-    m = EQ_MARGIN
-    eq = [equivalent("≈ at the end", f"Boltzmann − 1-greedy within ±{m:g} at the end", b_end, g_end, m),
-          equivalent("≈ over the run", f"Boltzmann − 1-greedy within ±{m:g} over the whole run", b_all, g_all, m)]
-    loose = [not_above("no improvement at the end", f"Boltzmann − 1-greedy below +{m:g} at the end", b_end, g_end, m),
-             not_above("no improvement over the run", f"Boltzmann − 1-greedy below +{m:g} over the whole run",
-                       b_all, g_all, m)]
-    return {"≈ (TOST)": {"parts": eq},
-            "no improvement (non-superiority)": {"parts": loose, "words": {
-                "words": "does not offer significant improvements",
-                "rule": f"Boltzmann not above 1-greedy by {m:g} or more (one-sided), not ≈"}}}
-
-
-def _c3(data) -> dict:
-    b_end, m = data["b_end"], EQ_MARGIN
-    j = judge(_c3_readings(data))
-    d_end, d_all = j["parts"][0], j["parts"][1]
-    return judged("C3", j, {"end_diff": d_end["value"], "end_interval": d_end["interval"],
-                            "whole_diff": d_all["value"], "whole_interval": d_all["interval"], "margin": m},
-                  ours=f"{d_end['value']:+.3f} [{d_end['interval'][0]:+.3f}, {d_end['interval'][1]:+.3f}]",
-                  data=data, runs=len(b_end))
-
-
-@rule("C3", _c3, _c3_readings)
-def c3(res, curve: str = "window") -> dict:
-    """C3: its rule is ``TABLE["C3"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
-    b_end, _, b_all = _windows(res.of("boltzmann"), curve)
-    g_end, _, g_all = _windows(res.of("1-greedy"), curve)
-    return _c3({"b_end": b_end, "g_end": g_end, "b_all": b_all, "g_all": g_all})
-
-
-# ------------------------------------------------------------------ C4
-def _c4_readings(data) -> dict:
-    ends = {k.split(":", 1)[1]: v for k, v in data.items() if k.startswith("end:")}
-    others = [s for s in ends if s != "egreedy"]
-    sig = all_of("above each other", "ε-greedy's end mean above each other strategy's",
-                 [greater(f"> {s}", f"ε-greedy above {s}", ends["egreedy"], ends[s]) for s in others])
-    point = exact("highest (point estimate)", "ε-greedy has the highest end mean",
-                  np.all([ends["egreedy"].mean(axis=0) > ends[s].mean(axis=0) for s in others], axis=0))
-    return {"highest, significantly": {"parts": [sig]},
-            "highest (point estimate)": {"parts": [point], "words": {
-                "words": "the highest average gain", "rule": "the highest end mean, with no test"}}}
-
-
-def _c4(data) -> dict:
-    ends = {k.split(":", 1)[1]: v for k, v in data.items() if k.startswith("end:")}
-    others = [s for s in ends if s != "egreedy"]
-    j = judge(_c4_readings(data))
-    runner = max(others, key=lambda s: ends[s].mean())
-    return judged("C4", j, {"end": {s: e.mean() for s, e in ends.items()}},
-                  ours=f"ε-greedy {ends['egreedy'].mean():.3f} vs {runner} {ends[runner].mean():.3f}",
-                  data=data, runs=len(ends["egreedy"]))
-
-
-@rule("C4", _c4, _c4_readings)
-def c4(res, curve: str = "window") -> dict:
-    """C4: its rule is ``TABLE["C4"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
-    return _c4({f"end:{s}": _windows(res.of(s), curve)[0] for s in res.strategies})
+def values(res, curve: str = "window") -> dict:
+    """Fig. 2's per-run values, once, as each claim's parts read them (claim id -> name ->
+    array, one value per run): random's whole-run and end means (C1), 1-greedy's end and
+    start (C2), Boltzmann's and 1-greedy's end and whole run (C3), every strategy's end (C4)."""
+    win = {s: _windows(res.of(s), curve) for s in res.strategies}
+    (r_end, _, r_all), (g_end, g_start, g_all) = win["random"], win["1-greedy"]
+    b_end, _, b_all = win["boltzmann"]
+    return {"C1": {"whole": r_all, "end": r_end}, "C2": {"end": g_end, "start": g_start},
+            "C3": {"b_end": b_end, "g_end": g_end, "b_all": b_all, "g_all": g_all},
+            "C4": {f"end:{s}": win[s][0] for s in res.strategies}}
 
 
 def check(res, curve: str = "window") -> list[dict]:
@@ -148,7 +39,7 @@ def check(res, curve: str = "window") -> list[dict]:
     read under ``curve`` (a reading of :class:`prlib.paper.config.Readings`)."""
     if res.gains.shape[1] < 2:
         raise ValueError("res: the verdicts need at least 2 runs per strategy")
-    return [c1(res, curve), c2(res, curve), c3(res, curve), c4(res, curve)]
+    return records(values(res, curve))
 
 
 def numbers(res, curve: str = "window", per_run: bool = False) -> dict:

@@ -11,16 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import frame, judged
+from . import frame
 from .table import constant
-from .rules import exact, judge, mean_se, rule
+from .rules import mean_se, records
 
 #: Steps that make "the initial steps" and "the final steps" of an episode (of H = 100).
 C5_STEPS = constant("C5", "C5_STEPS")
-#: Binomial z beyond which a measured action frequency disagrees with the formula.
-C5_Z = constant("C5", "C5_Z")
-#: "Only the new policy is exploited": its share at each of the last steps.
-C5_ONLY_NEW = constant("C5", "C5_ONLY_NEW")
 
 
 def _z(res) -> np.ndarray:
@@ -33,37 +29,23 @@ def _z(res) -> np.ndarray:
                         np.where(np.isclose(f, p, rtol=0, atol=1e-12), 0.0, np.inf))
 
 
-def _c5(data) -> dict:
-    max_z, first, last = float(data["fixed:max_z"]), data["fixed:past_first"], data["fixed:new_last"]
-    n, k = int(data["fixed:runs"]), len(first)
-    parts = [exact(f"within {C5_Z:g} σ of the formula", "every measured action frequency within "
-                   f"{C5_Z:g} binomial σ of Eq. 2's probability", max_z <= C5_Z, max_z),
-             exact(f"past > 1/2 in the first {k} steps", "measured past-policy share above 1/2 at each "
-                   f"of the first {k} steps", first.min() > 0.5, first.min()),
-             exact(f"new ≥ {C5_ONLY_NEW} in the last {k} steps", "measured new-policy share at least "
-                   f"{C5_ONLY_NEW} at each of the last {k} steps", last.min() >= C5_ONLY_NEW, last.min())]
-    j = judge({"rule": {"parts": parts}})
-    return judged("C5", j, {"runs_per_step": n, "max_z": max_z, "past_first_steps_min": first.min(),
-                            "new_last_steps_min": last.min(), "past_h1": float(data["fixed:past_h1"]),
-                            "new_h_last": float(data["fixed:new_h_last"])},
-                  ours=f"past ≥ {first.min():.2f} first, new ≥ {last.min():.2f} last", data=data)
-
-
-@rule("C5", _c5)
-def c5(res) -> dict:
-    """C5: its rule is ``TABLE["C5"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+def values(res) -> dict:
+    """Fig. 3's measured values, once (claim id -> name -> value; none is per run: C5's parts
+    are exact): the largest binomial z of a measured action frequency against Eq. 2, the
+    past policy's share at each of the first :data:`C5_STEPS` steps, the new policy's at each
+    of the last, and the shares at h = 1 and h = H."""
     z = _z(res)
     k = min(C5_STEPS, res.counts.shape[0])
-    return _c5({"fixed:max_z": np.float64(z.max()), "fixed:past_first": res.past[:k],
-                "fixed:new_last": res.new[-k:], "fixed:runs": np.int64(res.runs),
-                "fixed:past_h1": np.float64(res.past[0]), "fixed:new_h_last": np.float64(res.new[-1])})
+    return {"C5": {"fixed:max_z": np.float64(z.max()), "fixed:past_first": res.past[:k],
+                   "fixed:new_last": res.new[-k:], "fixed:runs": np.int64(res.runs),
+                   "fixed:past_h1": np.float64(res.past[0]), "fixed:new_h_last": np.float64(res.new[-1])}}
 
 
 def check(res) -> list[dict]:
     """C5 from :func:`prlib.paper.experiments.sec61_pi_reuse.sources`' result."""
     if res.runs < 2:
         raise ValueError("res: the verdict needs at least 2 measured episodes per step")
-    return [c5(res)]
+    return records(values(res))
 
 
 def _share(res, h: int, action: int) -> np.ndarray:

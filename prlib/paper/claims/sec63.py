@@ -15,36 +15,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import frame, judged, scale_note
+from . import frame, scale_note
 from .table import constant
-from .rules import (ALPHA, EQ_MARGIN, above, all_of, band, equivalent, exact, flatten, greater, judge,
-                    labelled, mean_ci, mean_se, model_reading, ratio_above, rule, run_means, spread)
+from .rules import flatten, mean_se, record, records, run_means
 
 #: Tasks that make "the start" and "the end" of a sequence of Fig. 9 (the first / last 10 of 50).
 FIG9_WINDOW = constant("C12", "FIG9_WINDOW")
-#: C10: "around 14" core-policies at delta = 0.25, "very close to" the 15 rooms: 14 +- 3.
-C10_ABOUT_14 = constant("C10", "C10_ABOUT_14")
-#: C10: "almost all the learned policies" at delta = 1: at least this share of the tasks (45 of 50).
-C10_ALMOST_ALL = constant("C10", "C10_ALMOST_ALL")
-#: C11: "most of the rooms": more than this share of them (7.5 of 15).
-C11_MOST = constant("C11", "C11_MOST")
-#: C12: "increases up to more than 0.2".
-C12_ABOVE = constant("C12", "C12_ABOVE")
-#: C12: "no significant differences" among the four deltas: each of their 6 pairs within
-#: ±EQ_MARGIN (TOST at 5 %, all must hold: an intersection-union test needs no correction);
-#: the claim fails only where a pair is shown beyond the margin at 5 % / 6 (Bonferroni).
-C12_PAIRS = constant("C12", "C12_PAIRS")
-#: C12: delta = 0 "stays low, around 0.16".
-C12_AROUND_016 = constant("C12", "C12_AROUND_016")
-#: C13: "stabilizes around 0.12 for all the strategies".
-C13_AROUND_012 = constant("C13", "C13_AROUND_012")
-#: C13: "an increment of almost a 100 %".
-C13_NEARLY_DOUBLE = constant("C13", "C13_NEARLY_DOUBLE")
 #: The deltas whose curves the paper groups ("delta = 0.25, 0.50, 0.75 and 1").
 HIGH = constant("C13", "HIGH")
-#: The two readings of C13's "all the strategies": the four of Fig. 9(b), or all but random
-#: (Fig. 2, claim C1, has random at almost 0, so "all at 0.12" cannot include it).
-C13_SETS = constant("C13", "C13_SETS")
 
 
 # ------------------------------------------------------------------ shared
@@ -78,181 +56,53 @@ def _check_runs(runs: dict) -> dict:
     return runs
 
 
-# ------------------------------------------------------------------ the claims
-def _iv(x, digits: int = 3) -> str:
-    m, (lo, hi) = mean_ci(x)
-    return f"{m:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
-
-
-def _readings(labels, parts_of) -> dict:
-    """judge()'s readings: the run's own first, each other a reading of the model."""
-    return {lab: {"parts": parts_of(lab), "model": model_reading(lab) if i else None}
-            for i, lab in enumerate(labels)}
-
-
-def _c10_readings(data) -> dict:
-    labels, per = labelled(data)
-    lo, hi = C10_ABOUT_14
-    most = C10_ALMOST_ALL * int(data["fixed:tasks"])
-
-    def parts(lab):
-        v = per[lab]
-        ds = sorted(float(k.split(":")[1]) for k in v if k.startswith("size:"))
-        s = {d: np.asarray(v[f"size:{d:g}"], dtype=float) for d in ds}
-        return [exact("δ = 0: one policy in every execution", "δ = 0 ends with exactly one policy in every "
-                      "execution", np.all(s[0.0] == 1, axis=0), s[0.0].mean() if s[0.0].ndim == 1 else None),
-                band(f"δ = 0.25: about 14", f"δ = 0.25's mean final size in [{lo}, {hi}]", s[0.25], lo, hi),
-                all_of("grows with δ", "the mean final size rises with each step of δ",
-                       [greater(f"{b:g} > {a:g}", f"size at δ = {b:g} above δ = {a:g}", s[b], s[a])
-                        for a, b in zip(ds, ds[1:])]),
-                above(f"δ = 1: almost all", f"δ = 1's mean final size at least {most:g}", s[1.0], most,
-                      or_equal=True)]
-    return _readings(labels, parts)
-
-
-def _c10(data) -> dict:
-    labels, per = labelled(data)
-    j = judge(_c10_readings(data))
-    own = per[labels[0]]
-    ds = sorted(float(k.split(":")[1]) for k in own if k.startswith("size:"))
-    meas = {lab: {"final_size": {f"{d:g}": spread(per[lab][f"size:{d:g}"]) for d in ds}} for lab in labels}
-    return judged("C10", j, meas, ours=" / ".join(f"{np.mean(own[f'size:{d:g}']):.1f}" for d in ds)
-                  + f" (δ = 0.25: {_iv(own['size:0.25'], 1)})", data=data, runs=len(own["size:0.25"]))
-
-
-@rule("C10", _c10, _c10_readings)
-def c10(runs: dict) -> dict:
-    """C10: its rule is ``TABLE["C10"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+# ------------------------------------------------------------------ the values
+def fig78_values(runs: dict, shown_execution: int = 0) -> dict:
+    """Figs. 7 and 8's per-execution values, once, under each reading of ``runs`` (claim id ->
+    name -> array): the final library size at each delta (C10); at delta = 0.25 the rooms
+    holding none, exactly one and several core-policies, and the shown execution's (C11)."""
     own = _own(runs)
     for r in runs.values():
-        r.index(0.0), r.index(0.25), r.index(1.0)  # the deltas the rule names (a clear error if absent)
-    return _c10({**flatten({k: {f"size:{float(d):g}": r.final_size(r.index(d)) for d in sorted(r.deltas)}
-                            for k, r in runs.items()}), "fixed:tasks": np.int64(own.order.shape[1])})
-
-
-def _c11_readings(data) -> dict:
-    labels, per = labelled(data)
-    most = C11_MOST * int(data["fixed:rooms"])
-    return _readings(labels, lambda lab: [above("most rooms: exactly one", "the mean number of rooms holding "
-                                                f"exactly one core-policy above {most:g}", per[lab]["one"], most)])
-
-
-def _c11(data) -> dict:
-    labels, per = labelled(data)
-    rooms = int(data["fixed:rooms"])
-    j = judge(_c11_readings(data))
-    meas = {lab: {"rooms": rooms, **{k: spread(v) for k, v in per[lab].items()}} for lab in labels}
-    shown = {k[len("fixed:shown_"):]: int(v) for k, v in data.items() if k.startswith("fixed:shown_")}
-    meas["shown_execution"] = shown
-    return judged("C11", j, meas, ours=f"{np.mean(per[labels[0]]['one']):.1f} of {rooms} rooms: one "
-                  f"({_iv(per[labels[0]]['one'], 1)})", data=data, runs=len(per[labels[0]]["one"]))
-
-
-@rule("C11", _c11, _c11_readings)
-def c11(runs: dict, shown_execution: int = 0) -> dict:
-    """C11: its rule is ``TABLE["C11"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
-    per = {}
+        r.index(0.0), r.index(0.25), r.index(1.0)  # the deltas the rules name (a clear error if absent)
+    sizes = {k: {f"size:{float(d):g}": r.final_size(r.index(d)) for d in sorted(r.deltas)} for k, r in runs.items()}
+    rooms = {}
     for k, r in runs.items():
         c = r.rooms(r.index(0.25))  # executions x rooms
-        per[k] = {"one": (c == 1).sum(1), "none": (c == 0).sum(1), "several": (c >= 2).sum(1)}
-    c = _own(runs).rooms(_own(runs).index(0.25))
-    s = shown_execution
-    return _c11({**flatten(per), "fixed:rooms": np.int64(c.shape[1]), "fixed:shown_execution": np.int64(s),
-                 "fixed:shown_one": np.int64((c[s] == 1).sum()), "fixed:shown_none": np.int64((c[s] == 0).sum()),
-                 "fixed:shown_several": np.int64((c[s] >= 2).sum()),
-                 "fixed:shown_library_size": np.int64(c[s].sum())})
+        rooms[k] = {"one": (c == 1).sum(1), "none": (c == 0).sum(1), "several": (c >= 2).sum(1)}
+    c, e = own.rooms(own.index(0.25)), shown_execution
+    return {"C10": {**flatten(sizes), "fixed:tasks": np.int64(own.order.shape[1])},
+            "C11": {**flatten(rooms), "fixed:rooms": np.int64(c.shape[1]), "fixed:shown_execution": np.int64(e),
+                    "fixed:shown_one": np.int64((c[e] == 1).sum()), "fixed:shown_none": np.int64((c[e] == 0).sum()),
+                    "fixed:shown_several": np.int64((c[e] >= 2).sum()),
+                    "fixed:shown_library_size": np.int64(c[e].sum())}}
 
 
-def _c12_readings(data) -> dict:
-    labels, per = labelled(data)
-    lo, hi = C12_AROUND_016
-    m = EQ_MARGIN
-
-    def parts(lab):
-        v = per[lab]
-        end = {d: v[f"end:{d:g}"] for d in (0.0, *HIGH)}
-        start = {d: v[f"start:{d:g}"] for d in HIGH}
-        return [all_of(f"δ ≥ 0.25: end > {C12_ABOVE:g}", f"each δ ≥ 0.25's end mean above {C12_ABOVE:g}",
-                       [above(f"δ={d:g}", f"δ = {d:g}'s end above {C12_ABOVE:g}", end[d], C12_ABOVE) for d in HIGH]),
-                all_of("δ ≥ 0.25: increases", "each δ ≥ 0.25's end mean above its start mean",
-                       [greater(f"δ={d:g}", f"δ = {d:g}'s end above its start", end[d], start[d]) for d in HIGH]),
-                all_of("no significant differences", f"each pair of the four end means within ±{m:g}",
-                       [equivalent(f"{a:g}-{b:g}", f"δ = {a:g} − δ = {b:g} within ±{m:g}", end[a], end[b], m,
-                                   alpha_out=ALPHA / C12_PAIRS)
-                        for i, a in enumerate(HIGH) for b in HIGH[i + 1:]]),
-                band("δ = 0: around 0.16", f"δ = 0's end mean in [{lo}, {hi}]", end[0.0], lo, hi)]
-
-    return _readings(labels, parts)
+def fig9a_values(runs: dict, curve: str = "window") -> dict:
+    """Fig. 9(a)'s per-execution values (C12), under each reading: the end mean at every delta
+    and the start mean at each delta of :data:`HIGH`."""
+    return {"C12": flatten({k: {**{f"end:{d:g}": _end(r.gains(r.index(d)), curve) for d in (0.0, *HIGH)},
+                                **{f"start:{d:g}": _start(r.gains(r.index(d)), curve) for d in HIGH}}
+                            for k, r in runs.items()})}
 
 
-def _c12(data) -> dict:
-    labels, per = labelled(data)
-    j = judge(_c12_readings(data))
-    meas = {lab: {"end": {f"{d:g}": spread(per[lab][f"end:{d:g}"]) for d in (0.0, *HIGH)},
-                  "start": {f"{d:g}": spread(per[lab][f"start:{d:g}"]) for d in HIGH}} for lab in labels}
-
-    own = per[labels[0]]
-    high = [np.mean(own[f"end:{d:g}"]) for d in HIGH]
-    return judged("C12", j, meas,
-                  ours=f"δ ≥ 0.25: {min(high):.3f}–{max(high):.3f}; δ = 0: {_iv(own['end:0'])}",
-                  data=data, runs=len(own["end:0"]))
-
-
-@rule("C12", _c12, _c12_readings)
-def c12(runs: dict, curve: str = "window") -> dict:
-    """C12: its rule is ``TABLE["C12"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
-    return _c12(flatten({k: {**{f"end:{d:g}": _end(r.gains(r.index(d)), curve) for d in (0.0, *HIGH)},
-                             **{f"start:{d:g}": _start(r.gains(r.index(d)), curve) for d in HIGH}}
-                         for k, r in runs.items()}))
-
-
-def _c13_readings(data) -> dict:
-    labels, per = labelled(data)
-    level = {k.split(":", 1)[1]: np.asarray(v, dtype=float) for k, v in data.items() if k.startswith("scratch:")}
-    names = list(level)
-    sets = {"all strategies": names, "without random": [s for s in names if s != "random"]}
-    lo, hi = C13_AROUND_012
-    readings = {}
-    for i, lab in enumerate(labels):
-        plpr, end0 = per[lab]["plpr"], per[lab]["end0"]
-        for set_name, ss in sets.items():
-            parts = [all_of(f"scratch in [{lo}, {hi}]", f"each from-scratch strategy's mean gain per task in "
-                            f"[{lo}, {hi}]", [band(s, f"{s} in [{lo}, {hi}]", level[s], lo, hi) for s in ss]),
-                     all_of(f"PLPR ≥ {C13_NEARLY_DOUBLE:g} × each", f"PLPR's level at least "
-                            f"{C13_NEARLY_DOUBLE:g} times each strategy's",
-                            [ratio_above(s, f"PLPR / {s} ≥ {C13_NEARLY_DOUBLE:g}", plpr, level[s], C13_NEARLY_DOUBLE)
-                             for s in ss]),
-                     all_of("δ = 0 beats each", "δ = 0's end mean above each strategy's",
-                            [greater(s, f"δ = 0 above {s}", end0, level[s]) for s in ss])]
-            r = {"parts": parts, "model": model_reading(lab) if i else None}
-            if set_name != C13_SETS[0]:
-                r["words"] = {"words": "around 0.12 for all the strategies",
-                              "rule": "all the strategies but random (Fig. 2's random stays at almost 0, C1)"}
-            readings[f"{lab} / {set_name}"] = r
-    return readings
-
-
-def _c13(data) -> dict:
-    labels, per = labelled(data)
-    level = {k.split(":", 1)[1]: np.asarray(v, dtype=float) for k, v in data.items() if k.startswith("scratch:")}
-    names = list(level)
-    j = judge(_c13_readings(data))
-    own = per[labels[0]]
-    meas = {"scratch": {s: spread(v) for s, v in level.items()},
-            **{lab: {"plpr_level": float(np.mean(per[lab]["plpr"])), "delta0_end": spread(per[lab]["end0"]),
-                     "ratio": {s: float(np.mean(per[lab]["plpr"]) / v.mean()) for s, v in level.items()}}
-               for lab in labels}}
-    ratios = [np.mean(own["plpr"]) / v.mean() for v in level.values()]
-    return judged("C13", j, meas, ours=f"scratch {min(v.mean() for v in level.values()):.3f}–"
-                  f"{max(v.mean() for v in level.values()):.3f}; PLPR ≥ {min(ratios):.2f}×", data=data,
-                  runs=len(own["plpr"]))
-
-
-@rule("C13", _c13, _c13_readings)
-def c13(runs: dict, scratch, curve: str = "window") -> dict:
-    """C13: its rule is ``TABLE["C13"]`` (:mod:`prlib.paper.claims.table`, docs/claims.md)."""
+def fig9b_values(runs: dict, scratch, curve: str = "window") -> dict:
+    """Fig. 9(b)'s values (C13): under each reading PLPR's level and delta = 0's end mean per
+    execution, and each strategy's mean gain per task from scratch per run."""
     per = {lab: {"plpr": _plpr_end(r, curve), "end0": _end(r.gains(r.index(0.0)), curve)} for lab, r in runs.items()}
-    return _c13({**flatten(per), **{f"scratch:{s}": scratch.of(str(s)).mean(axis=1) for s in scratch.strategies}})
+    return {"C13": {**flatten(per), **{f"scratch:{s}": scratch.of(str(s)).mean(axis=1) for s in scratch.strategies}}}
+
+
+def values(runs: dict, scratch, shown_execution: int = 0, curve: str = "window") -> dict:
+    """Figs. 7-9's values, once (:func:`fig78_values`, :func:`fig9a_values`, :func:`fig9b_values`)."""
+    return {**fig78_values(runs, shown_execution), **fig9a_values(runs, curve), **fig9b_values(runs, scratch, curve)}
+
+
+def verdict(cid: str, runs: dict, scratch=None, shown_execution: int = 0, curve: str = "window") -> dict:
+    """One claim's record (C10-C13), from its figure's values alone."""
+    figure = {"C10": fig78_values, "C11": fig78_values, "C12": fig9a_values, "C13": fig9b_values}[cid]
+    args = {fig78_values: (runs, shown_execution), fig9a_values: (runs, curve),
+            fig9b_values: (runs, scratch, curve)}[figure]
+    return record(cid, figure(*args)[cid])
 
 
 def check(runs: dict, scratch, shown_execution: int = 0, curve: str = "window") -> list[dict]:
@@ -263,7 +113,7 @@ def check(runs: dict, scratch, shown_execution: int = 0, curve: str = "window") 
     ne = _own(runs).gain.shape[1]
     if not isinstance(shown_execution, (int, np.integer)) or not 0 <= shown_execution < ne:
         raise ValueError(f"shown_execution: must be an integer in [0, {ne - 1}], got {shown_execution!r}")
-    return [c10(runs), c11(runs, int(shown_execution)), c12(runs, curve), c13(runs, scratch, curve)]
+    return records(values(runs, scratch, int(shown_execution), curve))
 
 
 def _dkey(d: float) -> str:

@@ -6,7 +6,7 @@ its per-run values (``runs.npz``, written by the notebooks through
 :func:`prlib.paper.claims.write_section`) let every rule be applied again to random
 subsets of 10 of its runs: :data:`SUBSETS` subsets, drawn without replacement
 from the named stream :data:`STREAM`.  The share of subsets giving each verdict
-is the verdict's stability.  Each claim's rule is its registered ``from_data``
+is the verdict's stability.  Each claim's rule is the table's judge on its values
 (:data:`prlib.paper.claims.rules.RULES`); values named ``fixed:…`` are not per-run and
 are kept whole.  ``python -m prlib.paper.claims.stability [folder]`` recomputes it.
 """
@@ -22,10 +22,9 @@ from ... import streams
 from ..paths import FIGURES
 from ...results import save_json
 from . import PAPER_RUNS
-from . import sec6, sec61, sec62, sec63, sec52  # noqa: F401  (they register their rules)
 from .rules import RULES, judge
 
-#: Random subsets of the runs per claim (the issue asks for at least 1000).
+#: Random subsets of the runs per claim (at least 1000).
 SUBSETS = 1000
 #: The named stream the subsets are drawn from (under the paper's root seed).
 STREAM = "claims/stability/subsets"

@@ -191,6 +191,8 @@ RULE = {
 #: What "start" and "end" mean in the parts' words: the first and last K / 10 episodes
 #: (200 of K = 2000; Sec. 6), or of Fig. 9 the first and last 10 of the 50 tasks.
 _E = "each run's mean gain over the last K/10 episodes"
+#: The deltas whose curves Sec. 6.3 groups ("δ = 0.25, 0.50, 0.75 and 1").
+_HIGH = (0.25, 0.5, 0.75, 1.0)
 
 TABLE = {
     "C1": {
@@ -398,7 +400,7 @@ TABLE = {
                               "\"all the strategies\" as all but random (Fig. 2's random stays at almost 0)"),
                      _reading("w_omega flipped", OF_THE_MODEL, "PLPR run under the other W_Ω of Eq. 4"),
                      _reading("nu_sec63=0.05", OF_THE_MODEL, "PLPR run with υ = 0.05")],
-        "constants": {"C13_AROUND_012": (0.09, 0.15), "C13_NEARLY_DOUBLE": 1.7, "HIGH": (0.25, 0.5, 0.75, 1.0),
+        "constants": {"C13_AROUND_012": (0.09, 0.15), "C13_NEARLY_DOUBLE": 1.7, "HIGH": _HIGH,
                       "C13_SETS": ("all strategies", "without random")},
     },
     "C14": {
@@ -435,8 +437,293 @@ TABLE = {
         "constants": {"THEORY_TOL": 0.05, "WEAK_ETA": 0.5},
     },
 }
+#: How each claim is judged, as data read by the one judge
+#: (:func:`prlib.paper.claims.rules.readings_of`, :func:`prlib.paper.claims.rules.record`):
+#: ``readings``, each with its label, which values it reads (``over``: the run's own, the
+#: other readings of the model, or every reading) and its parts, each a test of
+#: :data:`prlib.paper.claims.rules.PART_TESTS` on named values; ``measured`` and ``ours``,
+#: the record's numbers and its short value beside the paper's, put together from measures
+#: (:data:`prlib.paper.claims.rules.MEASURES`); ``runs``, the value whose length is the
+#: number of runs.  Texts are formatted with the claim's constants, ``let`` and the names
+#: an ``each`` binds.
+_IV = ("interval", "end")
+_DIFF = ("text", "{d:+.3f} [{iv[0]:+.3f}, {iv[1]:+.3f}]", ("d", ("part", 0, "value")), ("iv", ("part", 0, "interval")))
+#: C8's parts, with W_Ω read from ``W_omega_500`` or, as Sec. 4.3's greedy gain, ``greedy_500``.
+_W_SETTLED = {"each": {"i, w": ((0, 2), (1, 3), (2, 4))}, "parts": [
+    {"test": "above", "part": "W{w} < {C8_LOW:g} after episode {C8_SETTLED}",
+     "rule": "each run's mean W{w} over the episodes after {C8_SETTLED} below {C8_LOW:g}",
+     "x": ("column", "W234_settled", "i"), "threshold": "C8_LOW", "below": True}]}
+_W5 = {"test": "band", "part": "final W₅ about 0.15", "rule": "final W₅ in [{C8_W5[0]:g}, {C8_W5[1]:g}]",
+       "x": "W5_final", "band": "C8_W5"}
+_W_OMEGA = {"test": "above", "part": "W_Ω > {C8_OMEGA:g} at episode 500", "rule": "W_Ω at episode 500 above {C8_OMEGA:g}",
+            "x": "W_omega_500", "threshold": "C8_OMEGA"}
+_C8_PARTS = [_W_SETTLED, _W5, _W_OMEGA]
+_C8_GREEDY = [_W_SETTLED, _W5, {**_W_OMEGA, "part": "greedy gain of Π_Ω > {C8_OMEGA:g} at episode 500",
+                                "x": "greedy_500"}]
+#: C13's two readings of "all the strategies" and the strategies each leaves out.
+_C13_SETS = (("all strategies", ()), ("without random", ("random",)))
+_SCRATCH = {"keys": "scratch:", "but": "drop"}
+
+JUDGE = {
+    "C1": {
+        "readings": [{"label": "rule", "parts": [
+            {"test": "above", "part": "whole run < 0.03", "rule": "random's mean gain over the whole run is below 0.03",
+             "x": "whole", "threshold": "C1_MAX", "below": True},
+            {"test": "above", "part": "end < 0.03", "rule": "random's mean gain over the end is below 0.03",
+             "x": "end", "threshold": "C1_MAX", "below": True}]}],
+        "measured": {"whole_run": ("mean", "whole"), "end": ("mean", "end"), "threshold": ("constant", "C1_MAX")},
+        "ours": _IV, "runs": "end",
+    },
+    "C2": {
+        "readings": [{"label": "rule", "parts": [
+            {"test": "band", "part": "end almost 0.1", "rule": "1-greedy's end mean in [{C2_BAND[0]:g}, {C2_BAND[1]:g}]",
+             "x": "end", "band": "C2_BAND"},
+            {"test": "greater", "part": "rises", "rule": "1-greedy's end mean above its start mean", "a": "end", "b": "start"}]}],
+        "measured": {"start": ("mean", "start"), "end": ("mean", "end"), "end_std": ("std", "end"),
+                     "band": ("constant", "C2_BAND"), "rise": ("part", 1, "value"), "rise_interval": ("part", 1, "interval")},
+        "ours": _IV, "runs": "end",
+    },
+    "C3": {
+        "readings": [
+            {"label": "≈ (TOST)", "parts": [
+                {"test": "equivalent", "part": "≈ at the end", "rule": "Boltzmann − 1-greedy within ±{EQ_MARGIN:g} at the end",
+                 "a": "b_end", "b": "g_end", "margin": "EQ_MARGIN"},
+                {"test": "equivalent", "part": "≈ over the run",
+                 "rule": "Boltzmann − 1-greedy within ±{EQ_MARGIN:g} over the whole run",
+                 "a": "b_all", "b": "g_all", "margin": "EQ_MARGIN"}]},
+            {"label": "no improvement (non-superiority)", "parts": [
+                {"test": "not_above", "part": "no improvement at the end",
+                 "rule": "Boltzmann − 1-greedy below +{EQ_MARGIN:g} at the end", "a": "b_end", "b": "g_end",
+                 "margin": "EQ_MARGIN"},
+                {"test": "not_above", "part": "no improvement over the run",
+                 "rule": "Boltzmann − 1-greedy below +{EQ_MARGIN:g} over the whole run", "a": "b_all", "b": "g_all",
+                 "margin": "EQ_MARGIN"}],
+             "words": {"words": "does not offer significant improvements",
+                       "rule": "Boltzmann not above 1-greedy by {EQ_MARGIN:g} or more (one-sided), not ≈"}}],
+        "measured": {"end_diff": ("part", 0, "value"), "end_interval": ("part", 0, "interval"),
+                     "whole_diff": ("part", 1, "value"), "whole_interval": ("part", 1, "interval"),
+                     "margin": ("constant", "EQ_MARGIN")},
+        "ours": _DIFF, "runs": "b_end",
+    },
+    "C4": {
+        "readings": [
+            {"label": "highest, significantly", "parts": [
+                {"test": "all_of", "part": "above each other", "rule": "ε-greedy's end mean above each other strategy's",
+                 "each": {"s": {"keys": "end:", "but": ("egreedy",)}},
+                 "of": {"test": "greater", "part": "> {s}", "rule": "ε-greedy above {s}", "a": "end:egreedy", "b": "end:{s}"}}]},
+            {"label": "highest (point estimate)", "parts": [
+                {"test": "exact", "part": "highest (point estimate)", "rule": "ε-greedy has the highest end mean",
+                 "ok": ("highest_mean", "end:", "egreedy")}],
+             "words": {"words": "the highest average gain", "rule": "the highest end mean, with no test"}}],
+        "measured": {"end": ("by", {"s": {"keys": "end:"}}, "{s}", ("mean", "end:{s}"))},
+        "ours": ("text", "ε-greedy {e:.3f} vs {runner} {r:.3f}", ("e", ("mean", "end:egreedy")),
+                 ("runner", ("best", {"s": {"keys": "end:", "but": ("egreedy",)}}, ("mean", "end:{s}"))),
+                 ("r", ("mean", "end:{runner}"))),
+        "runs": "end:egreedy",
+    },
+    "C5": {
+        "let": {"k": ("length", "fixed:past_first")},
+        "readings": [{"label": "rule", "parts": [
+            {"test": "exact", "part": "within {C5_Z:g} σ of the formula",
+             "rule": "every measured action frequency within {C5_Z:g} binomial σ of Eq. 2's probability",
+             "ok": ("at_most", ("float", "fixed:max_z"), "C5_Z"), "value": ("float", "fixed:max_z")},
+            {"test": "exact", "part": "past > 1/2 in the first {k} steps",
+             "rule": "measured past-policy share above 1/2 at each of the first {k} steps",
+             "ok": ("more_than", ("min", "fixed:past_first"), 0.5), "value": ("min", "fixed:past_first")},
+            {"test": "exact", "part": "new ≥ {C5_ONLY_NEW} in the last {k} steps",
+             "rule": "measured new-policy share at least {C5_ONLY_NEW} at each of the last {k} steps",
+             "ok": ("at_least", ("min", "fixed:new_last"), "C5_ONLY_NEW"), "value": ("min", "fixed:new_last")}]}],
+        "measured": {"runs_per_step": ("int", "fixed:runs"), "max_z": ("float", "fixed:max_z"),
+                     "past_first_steps_min": ("min", "fixed:past_first"), "new_last_steps_min": ("min", "fixed:new_last"),
+                     "past_h1": ("float", "fixed:past_h1"), "new_h_last": ("float", "fixed:new_h_last")},
+        "ours": ("text", "past ≥ {p:.2f} first, new ≥ {n:.2f} last", ("p", ("min", "fixed:past_first")),
+                 ("n", ("min", "fixed:new_last"))),
+    },
+    "C6": {
+        "let": {"first": ("plus", ("item", "FIG4_EARLY", 0), 1)},
+        "readings": [{"label": "{own}", "parts": [{"each": {"lib": ("L2", "L3")}, "parts": [
+            {"test": "above", "part": "{lib} > {C6_EARLY:g} by episode 500",
+             "rule": "{lib}'s mean gain over episodes {first}-{FIG4_EARLY[1]} above {C6_EARLY:g}",
+             "x": "{lib}:early", "threshold": "C6_EARLY"},
+            {"test": "above", "part": "{lib} > {C6_END:g} at the end",
+             "rule": "{lib}'s mean gain over the last K/10 episodes above {C6_END:g}",
+             "x": "{lib}:end", "threshold": "C6_END"}]}]}],
+        "measured": ("by", {"lib": ("L2", "L3")}, "{lib}",
+                     {"early": ("spread", "{lib}:early"), "end": ("spread", "{lib}:end")}),
+        "ours": ("join", ", ", {"lib": ("L2", "L3")},
+                 ("text", "{lib} {e:.2f} / {f:.2f}", ("e", ("mean", "{lib}:early")), ("f", ("mean", "{lib}:end")))),
+        "runs": "L2:end",
+    },
+    "C7": {
+        "readings": [
+            {"label": "like (TOST)", "parts": [
+                {"test": "not_below", "part": "not worse than scratch", "rule": "L1 − 1-greedy above −{EQ_MARGIN:g} (whole run)",
+                 "a": "l1", "b": "g1", "margin": "EQ_MARGIN"},
+                {"test": "equivalent", "part": "like 1-greedy", "rule": "L1 − 1-greedy within ±{EQ_MARGIN:g} (whole run)",
+                 "a": "l1", "b": "g1", "margin": "EQ_MARGIN"}]},
+            {"label": "not worse (non-inferiority)", "parts": [
+                {"test": "not_below", "part": "not worse than scratch", "rule": "L1 − 1-greedy above −{EQ_MARGIN:g} (whole run)",
+                 "a": "l1", "b": "g1", "margin": "EQ_MARGIN"}],
+             "words": {"words": "the algorithm does not perform worse than when learning from scratch (Sec. 7)",
+                       "rule": "not worse alone: L1 not below 1-greedy by {EQ_MARGIN:g} or more (one-sided)"}}],
+        "measured": {"W_L1": ("spread", "l1"), "W_1greedy": ("spread", "g1"), "diff": ("part", 1, "value"),
+                     "interval": ("part", 1, "interval"), "margin": ("constant", "EQ_MARGIN"),
+                     "end_L1": ("spread", "end_l1"), "end_1greedy": ("spread", "end_g1")},
+        "ours": ("text", "L1 − 1-greedy {d:+.3f} [{iv[0]:+.3f}, {iv[1]:+.3f}]", ("d", ("part", 1, "value")),
+                 ("iv", ("part", 1, "interval"))),
+        "runs": "l1",
+    },
+    "C8": {
+        "readings": [
+            {"label": "{own}", "parts": _C8_PARTS},
+            {"label": "{own}, W_Ω as the greedy gain", "if": "greedy_500", "parts": _C8_GREEDY,
+             "words": {"words": "W_Ω … achieving a value higher than 0.3 by iteration 500",
+                       "rule": "W_Ω read as Sec. 4.3's gain of following Π_Ω greedily, measured by a "
+                               "separate greedy evaluation of the run's Q at episode 500"}},
+            {"label": "{label}", "over": "others", "parts": _C8_PARTS}],
+        "measured": ("per_reading", {"W_234_settled": ("run_mean", "W234_settled"), "W5_final": ("spread", "W5_final"),
+                                     "W_omega_500": ("spread", "W_omega_500"),
+                                     "*": ("if", "greedy_500", {"greedy_gain_500": ("spread", "greedy_500")}, {})}),
+        "ours": ("concat",
+                 ("text", "W₂₋₄ ≤ {m:.3f}, W₅ {w5}, W_Ω(500) ", ("m", ("largest_run_mean", "W234_settled")),
+                  ("w5", ("interval", "W5_final"))),
+                 ("join", " / ", {"label": "readings"}, ("text", "{w:.3f}", ("w", ("mean", "W_omega_500")))),
+                 ("if", "greedy_500", ("text", ", greedy gain {g}", ("g", ("interval", "greedy_500"))))),
+        "runs": "W5_final",
+    },
+    "C9": {
+        "readings": [{"label": "{label}", "over": "every", "parts": [
+            {"test": "exact", "part": "all 0.2 in episode 1", "rule": "every P is 0.2 in episode 1, in every run",
+             "ok": ("every_run_is", "P_first", 0.2, True)},
+            {"test": "above", "part": "P(Π₅) peaks ≥ {C9_P5:g}", "rule": "each run's peak P(Π₅) above {C9_P5:g}",
+             "x": "P5_peak", "threshold": "C9_P5"},
+            {"test": "above", "part": "final P(Π₂,₃,₄) < {C9_ZERO:g}",
+             "rule": "each run's largest final P of Π₂, Π₃, Π₄ below {C9_ZERO:g}",
+             "x": "P234_final", "threshold": "C9_ZERO", "below": True},
+            {"test": "median_band", "part": "P(Π_Ω) largest from an episode in [{C9_CROSS[0]}, {C9_CROSS[1]}]",
+             "rule": "the median over runs of the episode from which P(Π_Ω) stays the largest in "
+                     "[{C9_CROSS[0]}, {C9_CROSS[1]}]", "x": "omega_from", "band": "C9_CROSS"},
+            {"test": "above", "part": "final P(Π_Ω) > {C9_ONE:g}", "rule": "the final P(Π_Ω) above {C9_ONE:g}",
+             "x": "P_omega_final", "threshold": "C9_ONE"}]}],
+        "measured": ("per_reading", {"P5_peak": ("spread", "P5_peak"), "P234_final": ("spread", "P234_final"),
+                                     "omega_from_median": ("median", "omega_from"),
+                                     "P_omega_final": ("spread", "P_omega_final"),
+                                     "runs_P_omega_final_above_0.99": ("count_above", "P_omega_final", "C9_ONE"),
+                                     "runs": ("length", "P_omega_final")}),
+        "ours": ("text", "P(Π_Ω) largest from {m:.0f} (median), ends {f:.3f}", ("m", ("median", "omega_from")),
+                 ("f", ("mean", "P_omega_final"))),
+        "runs": "P_omega_final",
+    },
+    "C10": {
+        "let": {"most": ("times", "C10_ALMOST_ALL", ("int", "fixed:tasks"))},
+        "readings": [{"label": "{label}", "over": "every", "parts": [
+            {"test": "exact", "part": "δ = 0: one policy in every execution",
+             "rule": "δ = 0 ends with exactly one policy in every execution",
+             "ok": ("every_run_is", "size:0", 1), "value": ("mean_of_runs", "size:0")},
+            {"test": "band", "part": "δ = 0.25: about 14",
+             "rule": "δ = 0.25's mean final size in [{C10_ABOUT_14[0]}, {C10_ABOUT_14[1]}]",
+             "x": "size:0.25", "band": "C10_ABOUT_14"},
+            {"test": "all_of", "part": "grows with δ", "rule": "the mean final size rises with each step of δ",
+             "each": {"a, b": {"steps": {"keys": "size:", "as": float, "sort": True}}},
+             "of": {"test": "greater", "part": "{b:g} > {a:g}", "rule": "size at δ = {b:g} above δ = {a:g}",
+                    "a": "size:{b:g}", "b": "size:{a:g}"}},
+            {"test": "above", "part": "δ = 1: almost all", "rule": "δ = 1's mean final size at least {most:g}",
+             "x": "size:1", "threshold": "most", "or_equal": True}]}],
+        "measured": ("per_reading", {"final_size": ("by", {"d": {"keys": "size:", "as": float, "sort": True}},
+                                                    "{d:g}", ("spread", "size:{d:g}"))}),
+        "ours": ("concat", ("join", " / ", {"d": {"keys": "size:", "as": float, "sort": True}},
+                            ("text", "{m:.1f}", ("m", ("mean", "size:{d:g}")))),
+                 ("text", " (δ = 0.25: {iv})", ("iv", ("interval", "size:0.25", 1)))),
+        "runs": "size:0.25",
+    },
+    "C11": {
+        "let": {"rooms": ("int", "fixed:rooms"), "most": ("times", "C11_MOST", ("int", "fixed:rooms"))},
+        "readings": [{"label": "{label}", "over": "every", "parts": [
+            {"test": "above", "part": "most rooms: exactly one",
+             "rule": "the mean number of rooms holding exactly one core-policy above {most:g}",
+             "x": "one", "threshold": "most"}]}],
+        "measured": {"*": ("per_reading", {"rooms": ("constant", "rooms"), "*": ("each_value", "spread")}),
+                     "shown_execution": ("fixed", "fixed:shown_")},
+        "ours": ("text", "{m:.1f} of {rooms} rooms: one ({iv})", ("m", ("mean", "one")), ("iv", ("interval", "one", 1))),
+        "runs": "one",
+    },
+    "C12": {
+        "let": {"alpha_out": ("over", "ALPHA", "C12_PAIRS"), "HIGH": _HIGH, "ends": (0.0, *_HIGH)},
+        "readings": [{"label": "{label}", "over": "every", "parts": [
+            {"test": "all_of", "part": "δ ≥ 0.25: end > {C12_ABOVE:g}", "rule": "each δ ≥ 0.25's end mean above {C12_ABOVE:g}",
+             "each": {"d": "HIGH"}, "of": {"test": "above", "part": "δ={d:g}", "rule": "δ = {d:g}'s end above {C12_ABOVE:g}",
+                                          "x": "end:{d:g}", "threshold": "C12_ABOVE"}},
+            {"test": "all_of", "part": "δ ≥ 0.25: increases", "rule": "each δ ≥ 0.25's end mean above its start mean",
+             "each": {"d": "HIGH"}, "of": {"test": "greater", "part": "δ={d:g}", "rule": "δ = {d:g}'s end above its start",
+                                          "a": "end:{d:g}", "b": "start:{d:g}"}},
+            {"test": "all_of", "part": "no significant differences", "rule": "each pair of the four end means within ±{EQ_MARGIN:g}",
+             "each": {"a, b": {"pairs": "HIGH"}},
+             "of": {"test": "equivalent", "part": "{a:g}-{b:g}", "rule": "δ = {a:g} − δ = {b:g} within ±{EQ_MARGIN:g}",
+                    "a": "end:{a:g}", "b": "end:{b:g}", "margin": "EQ_MARGIN", "alpha_out": "alpha_out"}},
+            {"test": "band", "part": "δ = 0: around 0.16", "rule": "δ = 0's end mean in [{C12_AROUND_016[0]}, {C12_AROUND_016[1]}]",
+             "x": "end:0", "band": "C12_AROUND_016"}]}],
+        "measured": ("per_reading", {"end": ("by", {"d": "ends"}, "{d:g}", ("spread", "end:{d:g}")),
+                                     "start": ("by", {"d": "HIGH"}, "{d:g}", ("spread", "start:{d:g}"))}),
+        "ours": ("text", "δ ≥ 0.25: {lo:.3f}–{hi:.3f}; δ = 0: {iv}",
+                 ("lo", ("least", {"d": "HIGH"}, ("mean", "end:{d:g}"))),
+                 ("hi", ("most", {"d": "HIGH"}, ("mean", "end:{d:g}"))), ("iv", ("interval", "end:0"))),
+        "runs": "end:0",
+    },
+    "C13": {
+        "readings": [{"label": "{label} / {set}", "over": "every", "each": {"set, drop": _C13_SETS}, "parts": [
+            {"test": "all_of", "part": "scratch in [{C13_AROUND_012[0]}, {C13_AROUND_012[1]}]",
+             "rule": "each from-scratch strategy's mean gain per task in [{C13_AROUND_012[0]}, {C13_AROUND_012[1]}]",
+             "each": {"s": _SCRATCH}, "of": {"test": "band", "part": "{s}",
+                                             "rule": "{s} in [{C13_AROUND_012[0]}, {C13_AROUND_012[1]}]",
+                                             "x": "scratch:{s}", "band": "C13_AROUND_012"}},
+            {"test": "all_of", "part": "PLPR ≥ {C13_NEARLY_DOUBLE:g} × each",
+             "rule": "PLPR's level at least {C13_NEARLY_DOUBLE:g} times each strategy's",
+             "each": {"s": _SCRATCH}, "of": {"test": "ratio", "part": "{s}", "rule": "PLPR / {s} ≥ {C13_NEARLY_DOUBLE:g}",
+                                             "a": "plpr", "b": "scratch:{s}", "threshold": "C13_NEARLY_DOUBLE"}},
+            {"test": "all_of", "part": "δ = 0 beats each", "rule": "δ = 0's end mean above each strategy's",
+             "each": {"s": _SCRATCH}, "of": {"test": "greater", "part": "{s}", "rule": "δ = 0 above {s}",
+                                             "a": "end0", "b": "scratch:{s}"}}],
+            "words": {"words": "around 0.12 for all the strategies",
+                      "rule": "all the strategies but random (Fig. 2's random stays at almost 0, C1)"},
+            "words_when": {"set": "without random"}}],
+        "measured": {"scratch": ("by", {"s": {"keys": "scratch:"}}, "{s}", ("spread", "scratch:{s}")),
+                     "*": ("per_reading", {"plpr_level": ("mean", "plpr"), "delta0_end": ("spread", "end0"),
+                                           "ratio": ("by", {"s": {"keys": "scratch:"}}, "{s}",
+                                                     ("ratio_of_means", "plpr", "scratch:{s}"))})},
+        "ours": ("text", "scratch {lo:.3f}–{hi:.3f}; PLPR ≥ {r:.2f}×",
+                 ("lo", ("least", {"s": {"keys": "scratch:"}}, ("mean", "scratch:{s}"))),
+                 ("hi", ("most", {"s": {"keys": "scratch:"}}, ("mean", "scratch:{s}"))),
+                 ("r", ("least", {"s": {"keys": "scratch:"}}, ("ratio_of_means", "plpr", "scratch:{s}")))),
+        "runs": "plpr",
+    },
+    "C14": {
+        "kind": "theorem", "report": "theorem1", "each": {"k": {"deltas": "fixed:deltas"}},
+        "premises": [
+            {"test": "exact", "part": "δ = {k}: (i) properly executed",
+             "rule": "every PRQ-Learning run of every execution properly executed with confidence 1",
+             "ok": ("all", "proper:{k}"), "value": ("run_mean_of", "proper:{k}")},
+            {"test": "exact", "part": "δ = {k}: (ii) symmetric", "rule": "at most 5 % one-way similar pairs",
+             "ok": ("bool", "fixed:ii:{k}")}],
+        "result": {"test": "exact", "part": "δ = {k}: δ-Basis-Library",
+                   "rule": "every execution's final library a δ-Basis-Library",
+                   "ok": ("all", "basis:{k}"), "value": ("run_mean_of", "basis:{k}")},
+    },
+    "C15": {
+        "kind": "theorem", "report": "theorem3", "each": {"k": {"deltas": "fixed:deltas"}},
+        "let": {"most_runs": ("minus", 1, "THEORY_TOL")},
+        "premises": [
+            {"test": "exact", "part": "δ = {k}: premise",
+             "rule": "every reused library a δ-Basis-Library and every held-out run properly executed",
+             "ok": ("both", ("all", "basis:{k}"), ("all", "optimal3:{k}")), "value": ("run_mean_of", "basis:{k}")}],
+        "result": {"test": "exact", "part": "δ = {k}: Eq. 8", "rule": "W_Ω > ηδW* in at least 95 % of the held-out runs",
+                   "ok": ("at_least", ("mean", "holds3:{k}"), "most_runs"), "value": ("mean", "holds3:{k}")},
+    },
+}
+
 for _cid, _e in TABLE.items():
     _e["rule"] = RULE[_cid]
+    if _cid in JUDGE:
+        _e["judge"] = JUDGE[_cid]
 
 _B = "beyond the paper"
 #: Our findings: id -> {section, figure, statement, notebook, module}.

@@ -211,6 +211,7 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
     against the sets judged one by one).  Returns one ``{"claims", "numbers"}`` per set,
     the numbers those of each section's ``numbers`` (the readings matrix's)."""
     from ..claims import sec6, sec52, sec61, sec62, sec63
+    from ..claims.rules import records
     from . import sec6_baselines, sec52_theory, sec61_pi_reuse, sec62_prq, sec63_plpr
 
     if len({json.dumps(run_key(_changes(c)), sort_keys=True) for c in cfgs}) > 1:
@@ -224,7 +225,7 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
         return memo[key]
 
     def fig9b(runs, sc, curve):
-        return [sec63.c13(runs, sc, curve)], sec63.numbers(runs, sc, curve, per_run=True)
+        return records(sec63.fig9b_values(runs, sc, curve)), sec63.numbers(runs, sc, curve, per_run=True)
 
     out = []
     for cfg, audit in zip(cfgs, audits):
@@ -234,11 +235,11 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
         parts = [
             once("fig2", cfg, lambda c: (sec6.check(b, c), sec6.numbers(b, c, per_run=True))),
             once("fig3", cfg, lambda c: (sec61.check(src), sec61.numbers(src, per_run=True))),
-            once("fig4", cfg, lambda c: ([sec62.c6(p, OWN, c), sec62.c7(p, b, c)], {})),
-            once("fig5", cfg, lambda c: ([sec62.c8(p, None, (OWN,), [ck]), sec62.c9(p, None, (OWN,))], {})),
+            once("fig4", cfg, lambda c: (records(sec62.fig4_values(p, b, OWN, c)), {})),
+            once("fig5", cfg, lambda c: (records(sec62.fig5_values(p, None, (OWN,), [ck])), {})),
             once("numbers62", cfg, lambda c: ([], sec62.numbers(p, c, per_run=True))),
-            once("fig7-8", cfg, lambda c: ([sec63.c10(runs), sec63.c11(runs, cfg.plpr.shown_execution)], {})),
-            once("fig9a", cfg, lambda c: ([sec63.c12(runs, c)], {})),
+            once("fig7-8", cfg, lambda c: (records(sec63.fig78_values(runs, cfg.plpr.shown_execution)), {})),
+            once("fig9a", cfg, lambda c: (records(sec63.fig9a_values(runs, c)), {})),
             once("fig9b", cfg, lambda c: fig9b(runs, sec63_plpr.scratch(cfg), c)),
         ]
         if audit:

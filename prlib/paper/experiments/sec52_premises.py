@@ -12,7 +12,7 @@ unchanged).
   properly executed; (ii), one-way pairs), whether they hold, the results, and how tight
   Theorem 2's level and Theorem 3's bound are there.
 * :func:`records`        C14@<setting> and C15@<setting>, the claims records of each setting,
-  built by :func:`prlib.paper.claims.sec52.c14` / ``c15`` themselves.
+  built by :func:`prlib.paper.claims.sec52.verdict` itself.
 * :func:`compute` / :func:`load` ``make premises`` writes both to
   ``figures/premises/premises.json`` (committed, as the 100-repetition claims are), and
   ``make premises-long`` the settings of :data:`LONG` (the office at K = 50 000) to
@@ -288,7 +288,7 @@ def records(cfg, s: Setting, th: T.Theorems) -> list[dict]:
     office at the configuration's own K: that is C14 and C15 themselves."""
     if setting_config(cfg, s) is cfg:
         return []
-    return [at(rules.c14(th), s), at(rules.c15(th), s)]
+    return [at(rules.verdict(cid, th), s) for cid in ("C14", "C15")]
 
 
 def compute_long(cfg, progress=print, n: int = LONG_SAMPLE) -> dict:
