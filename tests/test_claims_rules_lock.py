@@ -1,6 +1,6 @@
 """Rules before results: docs/rules.lock holds a hash of every claim's rule (its
 text, thresholds, margins and the tests' level), and every rule whose hash is not
-the initial one has its entry in docs/rule-changes.md, with the old and new rule,
+the initial one has its entry in docs/rule-changes.md, with the rule before and after,
 why, and the verdicts before and after."""
 import json
 import re

@@ -119,7 +119,7 @@ def test_c14_only_the_deltas_where_the_premises_hold_decide():
     th = with_(th, "basis_i", 0, (0,), False)
     r = sec52.verdict("C14", th)
     assert r["verdict"] == "reproduced" and "premises hold at δ = 0.5" in text(r)
-    th = with_(th, "basis_ii", 1, (0,), False)  # now it fails where the premises hold
+    th = with_(th, "basis_ii", 1, (0,), False)  # then it fails where the premises hold
     assert v14(th) == "not reproduced"
 
 
@@ -189,8 +189,8 @@ def test_check_numbers_and_tables():
     assert set(n) == {f"{k}_{d}" for k in ("thm1_eta", "thm1_proper", "thm3_eq8") for d in ("0.25", "0.5")}
     assert n["thm1_eta_0.25"]["mean"] == pytest.approx(0.99) and n["thm1_eta_0.25"]["n"] == NE * NP
     assert n["thm3_eq8_0.5"]["mean"] == 1.0
-    assert list(sec52.table_c14(th).index) == ["0.25", "0.5", "paper"]
-    assert list(sec52.table_c15(th).index) == ["0.25", "0.5", "paper"]
+    assert list(sec52.table_theorem1(th).index) == ["0.25", "0.5", "paper"]
+    assert list(sec52.table_theorem3(th).index) == ["0.25", "0.5", "paper"]
     assert len(sec52.table_proper(th)) == 2 and len(sec52.table_symmetry(th)) == 3
     with pytest.raises(ValueError, match="th"):
         sec52.check(make(eta=np.zeros((NE, NP))))

@@ -192,7 +192,7 @@ def test_c7_two_readings_of_like(l1, verdict, like, not_worse):
 
 
 def test_c7_like_is_equivalence_within_the_margin_not_two_standard_errors():
-    """L1 = 1-greedy + 0.02 with a tiny spread: far beyond 2 SE (the old rule failed it), but
+    """L1 = 1-greedy + 0.02 with a tiny spread: far beyond 2 SE (a 2-SE rule would fail it), but
     shown inside ±0.03: like.  + 0.04: shown outside, only "not worse"."""
     g1 = np.array([0.100, 0.101, 0.100, 0.101])
     for d, like in ((0.02, True), (0.04, False)):

@@ -138,7 +138,7 @@ def test_r1_ranks_the_set_at_the_paper_s_values_first_with_certainty():
     points = {"a": (0.1, "almost 0.1"), "b": (14.0, "around 14")}
     exact = _entry("exact", {}, {"C1": True}, {"a": [0.1, 0.1, 0.1], "b": [14.0, 14.0, 14.0]})
     off = _entry("off", {"wall": "endpoint"}, {"C1": False}, {"a": [0.2, 0.19, 0.21], "b": [7.0, 7.5, 6.5]})
-    r = R1.r1_factorial([off, exact], points, boot=200, seed=1)
+    r = R1.closest_sets([off, exact], points, boot=200, seed=1)
     assert r["best"] == "exact" and r["ranking"] == ["exact", "off"]
     assert r["sets"]["exact"]["distance"] < 1e-12 and r["sets"]["exact"]["first"] == 1.0
     assert r["sets"]["exact"]["claims"] == 1 and r["sets"]["off"]["claims"] == 0
@@ -155,7 +155,7 @@ def test_r1_derives_the_increment_and_refuses_missing_runs():
     assert abs(R1.derived(m)["fig9_increment"] - 2.0) < 1e-12
     e = _entry("x", {}, {}, {"a": [1.0, 1.0]})
     with pytest.raises(ValueError, match="has no per-run values of b"):
-        R1.r1_factorial([e], {"a": (1.0, ""), "b": (1.0, "")})
+        R1.closest_sets([e], {"a": (1.0, ""), "b": (1.0, "")})
 
 
 def test_the_most_claims_set_breaks_ties_by_the_fewest_changes():

@@ -84,7 +84,7 @@ def model_error(res) -> dict:
 
 
 # ------------------------------------------------------------------ the findings
-def b1(res) -> dict:
+def gpi_evaluation(res) -> dict:
     """B1: for every (library policy, new task) pair, the gain the successor
     representation predicts from the engine's random starts minus the policy's Monte
     Carlo gain in the engine: the mean (bias), the RMS, the RMS left after the Monte
@@ -122,7 +122,7 @@ def zero_shot(res) -> dict:
     return out
 
 
-def b2(res) -> dict:
+def gpi_zero_shot(res) -> dict:
     """B2: per library, GPI's policy followed with no learning against the best single
     library policy (the member of largest Monte Carlo gain, evaluated again on fresh
     episodes), paired by execution; the (execution, task) pairs where GPI is below it by
@@ -175,19 +175,19 @@ def _window_finding(cid: str, res, window: str) -> dict:
                  + f"; ε-greedy {c['egreedy']['mean']:.3f}")
 
 
-def b3(res) -> dict:
+def first_episodes(res) -> dict:
     """B3: per library, each run's mean gain over the first 100 episodes: GPI-guided
     learning minus PRQ-Learning (paired by execution), GPI-guided learning minus
     epsilon-greedy and PRQ-Learning minus epsilon-greedy (Welch)."""
     return _window_finding("B3", res, "early")
 
 
-def b4(res) -> dict:
+def end_of_learning(res) -> dict:
     """B4: as B3, over the last K / 10 episodes."""
     return _window_finding("B4", res, "end")
 
 
-def b5(res) -> dict:
+def larger_library(res) -> dict:
     """B5: the largest delta's library against the smallest's (Welch over executions; the
     libraries differ): GPI zero-shot, and the whole-run gain (all K episodes) of
     GPI-guided learning and of PRQ-Learning."""
@@ -208,7 +208,7 @@ def b5(res) -> dict:
                  ours="; ".join(f"{k} {v['diff']:+.3f}" for k, v in m.items() if k != "sizes"))
 
 
-def b6(res) -> dict:
+def gpi_as_past_policy(res) -> dict:
     """B6: GPI's policy reused by pi-reuse (``gpi-reuse``) against GPI's Q as the initial
     Q (``gpi-q0``), paired, over the first episodes and at the end; and against GPI's
     zero-shot gain."""
@@ -235,7 +235,8 @@ def check(res) -> list[dict]:
     """B1-B6 from :func:`prlib.paper.experiments.beyond_gpi.gpi_run`'s result."""
     if res.gpi_gain.shape[1] < 2:
         raise ValueError("res: the findings need at least 2 executions (libraries) per delta")
-    return [b1(res), b2(res), b3(res), b4(res), b5(res), b6(res)]
+    return [gpi_evaluation(res), gpi_zero_shot(res), first_episodes(res), end_of_learning(res),
+            larger_library(res), gpi_as_past_policy(res)]
 
 
 def numbers(res) -> dict:

@@ -98,7 +98,7 @@ def structure_numbers(s) -> dict:
     return out
 
 
-def b7(structures: dict) -> dict:
+def structure_against_rooms(structures: dict) -> dict:
     """B7: ``structures`` map name -> :class:`Structure`.  At each delta, the ARI's interval
     and its paired difference from chance; at delta = 0.25, the library size per room and
     the share of rooms with exactly one core-policy."""
@@ -184,7 +184,7 @@ def bandit_numbers_plpr(seq) -> dict:
     return out
 
 
-def b8(fig4, seq) -> dict:
+def bandit_rules(fig4, seq) -> dict:
     """B8: on each of Fig. 4's libraries, each rule's whole-run gain and regret (paired
     against Eq. 4 sampling over the same 100 seeds) and lock-out count; on PLPR's sequence,
     each rule's mean task gain (paired over executions) and its regret against the best
@@ -289,7 +289,7 @@ def cost_numbers(co) -> dict:
     return out
 
 
-def b9(co) -> dict:
+def cost(co) -> dict:
     """B9: the power-law exponent of time and memory in the cells, the per-task slope, and
     the extrapolated cost of a map of 10 x the cells."""
     m = cost_numbers(co)
@@ -319,7 +319,7 @@ def check(structures: dict, fig4, seq, co) -> list[dict]:
     """B7-B9."""
     if any(s.ari.shape[1] < 2 for s in structures.values()):
         raise ValueError("structures: the findings need at least 2 executions per map")
-    return [b7(structures), b8(fig4, seq), b9(co)]
+    return [structure_against_rooms(structures), bandit_rules(fig4, seq), cost(co)]
 
 
 def numbers(structures: dict, fig4, seq) -> dict:

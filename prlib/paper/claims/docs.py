@@ -175,7 +175,8 @@ def render() -> str:
         for cid in claims:
             parts += _claim_doc(cid, TABLE[cid])
         for fid in found:
-            e, fn = FINDINGS_TABLE[fid], getattr(mod, fid.lower())
+            e = FINDINGS_TABLE[fid]
+            fn = getattr(mod, e["measure"])
             parts.append(f'<a id="{fid.lower()}"></a>\n\n### {fid} · {e["figure"]} ({e["section"]})\n')
             parts.append(f"**The finding.** {e['statement']}  \n"
                          f"**Checked in** `notebooks/{e['notebook']}.ipynb`, by "
@@ -202,7 +203,7 @@ def main(argv=None) -> int:
     TARGET.parent.mkdir(exist_ok=True)
     tmp = TARGET.with_name(f".{TARGET.name}.tmp")
     tmp.write_text(text)
-    tmp.replace(TARGET)  # atomic: a half-written file never replaces the old one
+    tmp.replace(TARGET)  # atomic: a half-written file never replaces the current one
     print(f"wrote {TARGET.relative_to(ROOT)}")
     return 0
 

@@ -42,7 +42,7 @@ PAPER = {
     "fig9_scratch_egreedy": (0.12, "around 0.12, all strategies"),
     "fig9_scratch_boltzmann": (0.12, "around 0.12, all strategies"),
 }
-#: The point values of the readings matrix's R1 rule (kept for comparison): the paper's
+#: The point values of the readings matrix (R1's second ranking, beside :data:`EVERY_POINT`'s): the paper's
 #: "about" values, without the size at delta = 0 (1 by construction of Eq. 6).  Neither
 #: δ = 1's library size ("almost all the learned policies are stored": no number) nor a
 #: value for random in Fig. 9(b) (Fig. 2's random stays "almost 0") is the paper's.
@@ -90,7 +90,7 @@ def _log_distance(m, paper):
     return np.abs(np.log(np.maximum(np.asarray(m, dtype=float), FLOOR) / paper))
 
 
-def r1_factorial(entries: list, points: dict = EVERY_POINT, boot: int = 1000, seed: int | None = None,
+def closest_sets(entries: list, points: dict = EVERY_POINT, boot: int = 1000, seed: int | None = None,
                  level: float = 0.95) -> dict:
     """R1 over every reading set of ``entries`` (:mod:`prlib.paper.analysis`'s entries, their
     numbers with per-run ``runs``): each set's mean |log(ours / paper)| over ``points``,
@@ -224,10 +224,10 @@ def interactions_table(doc: dict, top: int = 15):
 def points_table(doc: dict, names=None):
     """Every point value R1 measures: the paper's, and ours under the default and the
     chosen sets (means over runs; ``fig9_increment`` derived)."""
-    r1 = doc["answers"]["r1"]
+    r = doc["answers"]["r1"]
     names = names or {"default": "default", **doc["chosen"]}
     rows = []
-    for k, p in r1["points"].items():
+    for k, p in r["points"].items():
         row = {"number": k, "the paper's words": p["words"], "paper": p["paper"]}
         for label, n in names.items():
             e = _entry(doc, n)["numbers"]
@@ -238,7 +238,7 @@ def points_table(doc: dict, names=None):
     return frame(rows, "number")
 
 
-def r1_table(doc: dict, top: int = 10, which: str = "r1"):
+def closest_table(doc: dict, top: int = 10, which: str = "r1"):
     """The ``top`` reading sets closest to the paper's point values, and the default:
     mean |log(ours / paper)| with its 95 % bootstrap interval over runs, how often the set
     ranks first among the bootstrap draws, and how many of C1-C13 hold there."""
@@ -293,7 +293,7 @@ def repetitions100_table(doc100: dict):
     return frame([{"claim": c, **{k: e.get(c, "") for k, e in sets.items()}} for c in ids], "claim")
 
 
-def r1(doc: dict) -> dict:
+def closest_set(doc: dict) -> dict:
     """R1 (a finding), over every reading set of the full factorial (figures/readings/
     factorial.json): for each set, the mean of |log(ours / paper)| over every point value
     the paper states that a number of ours measures (:data:`EVERY_POINT`, fixed before the
@@ -322,7 +322,7 @@ def r1(doc: dict) -> dict:
                  f"{d['default']['claims']} hold); over the matrix's {len(r8['points'])} numbers the closest is "
                  f"{r8['best']}"
                  # the factorial's second stage (each reading alone, the audits, 100 repetitions)
-                 # runs around the set named in ``chosen``; say so where R1 now names another
+                 # runs around the set named in ``chosen``; say so where R1 names another
                  + ("." if doc["chosen"]["best-fit"] == best else
                     f"; the second stage ran around {doc['chosen']['best-fit']}."), ours=best)
 

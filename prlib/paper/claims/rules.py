@@ -389,7 +389,7 @@ def welch_diff(a, b) -> tuple[float, float]:
     return float(a.mean() - b.mean()), float(se)
 
 
-#: Kept for the findings (B1-B6), which are not verdicts: a difference is called "above" or
+#: The findings' threshold (B1-B6, which are not verdicts): a difference is called "above" or
 #: "below" beyond this many standard errors in their text.
 Z = 2.0
 

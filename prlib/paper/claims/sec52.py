@@ -63,8 +63,8 @@ def one_way_fraction(pairs, one_way) -> float:
 
 
 def theorem1(th) -> dict:
-    """Theorem 1's premises and result per delta (the old ``theorem1_conditions`` and
-    ``theorem_checks``): delta -> {"i", "ii", "iii", "result", "theorem2"}."""
+    """Theorem 1's premises and result per delta, and Theorem 2's level: delta -> {"i", "ii",
+    "iii", "result", "theorem2"}."""
     out = {}
     for d, delta in enumerate(th.deltas):
         eta = np.asarray(th.eta[d], dtype=float)
@@ -109,7 +109,7 @@ def theorem1(th) -> dict:
 
 
 def theorem3(th) -> dict:
-    """Eq. 8 on the held-out runs per delta (the old ``theorem3_arrays``): delta -> numbers."""
+    """Eq. 8 on the held-out runs per delta: delta -> numbers."""
     t1 = theorem1(th)
     out = {}
     for d, delta in enumerate(th.deltas):
@@ -305,8 +305,8 @@ def table_proper(th):
     return frame(rows, "δ")
 
 
-def table_c14(th):
-    """Theorems 1-2: each premise and the result beside what the theorem assumes or states."""
+def table_theorem1(th):
+    """Theorems 1-2 (C14): each premise and the result beside what the theorem assumes or states."""
     import pandas as pd
 
     rows = []
@@ -325,8 +325,8 @@ def table_c14(th):
     return df
 
 
-def table_c15(th):
-    """Theorem 3: Eq. 8 on the held-out tasks beside the theorem's premise."""
+def table_theorem3(th):
+    """Theorem 3 (C15): Eq. 8 on the held-out tasks beside the theorem's premise."""
     import pandas as pd
 
     rows = [{"δ": _d(d), "premise": "holds" if v["premise"] else "fails",

@@ -726,40 +726,41 @@ for _cid, _e in TABLE.items():
         _e["judge"] = JUDGE[_cid]
 
 _B = "beyond the paper"
-#: Our findings: id -> {section, figure, statement, notebook, module}.
+#: Our findings: id -> {measure (the function of ``module`` that records it), section, figure,
+#: statement, notebook, module}.
 FINDINGS_TABLE = {
-    "B1": {"section": _B, "figure": "Fig. B1a", "notebook": "07_beyond_gpi", "module": "beyond",
+    "B1": {"measure": "gpi_evaluation", "section": _B, "figure": "Fig. B1a", "notebook": "07_beyond_gpi", "module": "beyond",
            "statement": "GPI's evaluation of a library policy on a new task (its successor representation on "
                         "the cell-level model, no episode of the task) against Monte Carlo in the engine."},
-    "B2": {"section": _B, "figure": "Fig. B1b", "notebook": "07_beyond_gpi", "module": "beyond",
+    "B2": {"measure": "gpi_zero_shot", "section": _B, "figure": "Fig. B1b", "notebook": "07_beyond_gpi", "module": "beyond",
            "statement": "GPI zero-shot on new tasks: following GPI's policy with no learning, against the best "
                         "single library policy (the GPI theorem) and the model's optimal policy."},
-    "B3": {"section": _B, "figure": "Fig. B2", "notebook": "07_beyond_gpi", "module": "beyond",
+    "B3": {"measure": "first_episodes", "section": _B, "figure": "Fig. B2", "notebook": "07_beyond_gpi", "module": "beyond",
            "statement": "The first 100 episodes on a new task: GPI-guided learning (GPI's Q as the initial Q) "
                         "against PRQ-Learning and ε-greedy from scratch, with PLPR's libraries at δ = 0.25 and δ = 1."},
-    "B4": {"section": _B, "figure": "Fig. B2", "notebook": "07_beyond_gpi", "module": "beyond",
+    "B4": {"measure": "end_of_learning", "section": _B, "figure": "Fig. B2", "notebook": "07_beyond_gpi", "module": "beyond",
            "statement": "The end of learning (the last K/10 episodes) on a new task: GPI-guided learning against "
                         "PRQ-Learning and ε-greedy from scratch, per library."},
-    "B5": {"section": _B, "figure": "Figs. B1b, B2", "notebook": "07_beyond_gpi", "module": "beyond",
+    "B5": {"measure": "larger_library", "section": _B, "figure": "Figs. B1b, B2", "notebook": "07_beyond_gpi", "module": "beyond",
            "statement": "The larger library (δ = 1 against δ = 0.25): what it does to GPI and to PRQ-Learning."},
-    "B6": {"section": _B, "figure": "Fig. B2", "notebook": "07_beyond_gpi", "module": "beyond",
+    "B6": {"measure": "gpi_as_past_policy", "section": _B, "figure": "Fig. B2", "notebook": "07_beyond_gpi", "module": "beyond",
            "statement": "The other GPI-guided choice, GPI's policy as π-reuse's past policy from Q = 0, against "
                         "GPI's Q as the initial Q."},
-    "B7": {"section": _B, "figure": "Fig. B3", "notebook": "08_beyond_structure", "module": "beyond_structure",
+    "B7": {"measure": "structure_against_rooms", "section": _B, "figure": "Fig. B3", "notebook": "08_beyond_structure", "module": "beyond_structure",
            "statement": "PLPR's structure, scored: every task assigned to the core-policy of largest reuse gain, "
                         "against the rooms (adjusted Rand index, ARI), per map and δ, beside chance (the same "
                         "library sizes, random assignments); and the core-policies per room at δ = 0.25 on the "
                         "office, the four rooms, the 2 × 2 office and the open map."},
-    "B8": {"section": _B, "figure": "Fig. B4", "notebook": "08_beyond_structure", "module": "beyond_structure",
+    "B8": {"measure": "bandit_rules", "section": _B, "figure": "Fig. B4", "notebook": "08_beyond_structure", "module": "beyond_structure",
            "statement": "Eq. 4 (both eq4 readings) against UCB1, Thompson sampling and decaying ε-greedy (the "
                         "ε_n-greedy of Auer, Cesa-Bianchi & Fischer 2002) choosing the policy in PRQ-Learning: "
                         "gain per episode, regret against always reusing the best library policy, lock-outs of "
                         "the new policy over 100 runs, on Fig. 4's libraries and PLPR's sequence (there, against "
                         "the library each rule's run held when a task arrived)."},
-    "B9": {"section": _B, "figure": "Fig. B5", "notebook": "08_beyond_structure", "module": "beyond_structure",
+    "B9": {"measure": "cost", "section": _B, "figure": "Fig. B5", "notebook": "08_beyond_structure", "module": "beyond_structure",
            "statement": "PLPR's time and memory against map cells and number of tasks (fits), and what a 10× "
                         "larger map would cost."},
-    "R1": {"section": "Sec. 6, 6.2, 6.3", "figure": "factorial", "notebook": "06_readings", "module": "readings",
+    "R1": {"measure": "closest_set", "section": "Sec. 6, 6.2, 6.3", "figure": "factorial", "notebook": "06_readings", "module": "readings",
            "statement": "Of every reading set of the full factorial, the paper's own point values lie closest to "
                         "those of the reading set named here."},
 }

@@ -211,7 +211,7 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
     against the sets judged one by one).  Returns one ``{"claims", "numbers"}`` per set,
     the numbers those of each section's ``numbers`` (the readings matrix's)."""
     from ..claims import sec6, sec52, sec61, sec62, sec63
-    from ..claims.rules import records
+    from ..claims.rules import records as records_of
     from . import sec6_baselines, sec52_theory, sec61_pi_reuse, sec62_prq, sec63_plpr
 
     if len({json.dumps(run_key(_changes(c)), sort_keys=True) for c in cfgs}) > 1:
@@ -225,7 +225,7 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
         return memo[key]
 
     def fig9b(runs, sc, curve):
-        return records(sec63.fig9b_values(runs, sc, curve)), sec63.numbers(runs, sc, curve, per_run=True)
+        return records_of(sec63.fig9b_values(runs, sc, curve)), sec63.numbers(runs, sc, curve, per_run=True)
 
     out = []
     for cfg, audit in zip(cfgs, audits):
@@ -235,11 +235,11 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
         parts = [
             once("fig2", cfg, lambda c: (sec6.check(b, c), sec6.numbers(b, c, per_run=True))),
             once("fig3", cfg, lambda c: (sec61.check(src), sec61.numbers(src, per_run=True))),
-            once("fig4", cfg, lambda c: (records(sec62.fig4_values(p, b, OWN, c)), {})),
-            once("fig5", cfg, lambda c: (records(sec62.fig5_values(p, None, (OWN,), [ck])), {})),
+            once("fig4", cfg, lambda c: (records_of(sec62.fig4_values(p, b, OWN, c)), {})),
+            once("fig5", cfg, lambda c: (records_of(sec62.fig5_values(p, None, (OWN,), [ck])), {})),
             once("numbers62", cfg, lambda c: ([], sec62.numbers(p, c, per_run=True))),
-            once("fig7-8", cfg, lambda c: (records(sec63.fig78_values(runs, cfg.plpr.shown_execution)), {})),
-            once("fig9a", cfg, lambda c: (records(sec63.fig9a_values(runs, c)), {})),
+            once("fig7-8", cfg, lambda c: (records_of(sec63.fig78_values(runs, cfg.plpr.shown_execution)), {})),
+            once("fig9a", cfg, lambda c: (records_of(sec63.fig9a_values(runs, c)), {})),
             once("fig9b", cfg, lambda c: fig9b(runs, sec63_plpr.scratch(cfg), c)),
         ]
         if audit:
@@ -464,8 +464,8 @@ def answers(crossed: list, boot: int = 1000, factors: dict = FACTORS) -> dict:
         "always_never": analysis.always_never(view),
         "most_claims": most_claims_set(crossed),
         "effects": {k: analysis.effects(crossed, k, factors, boot=boot, seed=BOOT_SEED) for k in keys},
-        "r1": R1.r1_factorial(crossed, boot=boot),
-        "r1_matrix": R1.r1_factorial(crossed, {k: (R1.PAPER[k][0], R1.PAPER[k][1]) for k in R1.POINTS},
+        "r1": R1.closest_sets(crossed, boot=boot),
+        "r1_matrix": R1.closest_sets(crossed, {k: (R1.PAPER[k][0], R1.PAPER[k][1]) for k in R1.POINTS},
                                     boot=boot),
     }
 
@@ -611,7 +611,7 @@ def readings(params: str | None = None, scheduler: str | None = None, n_jobs: in
     first = run_factorial(crossed + alone_sets(), params, root=root, scheduler=scheduler,
                           n_jobs=n_jobs, audit=list(subset), show_progress=show_progress)
     entries = first[:len(crossed)]
-    best = R1.r1_factorial(entries, boot=boot)["best"]
+    best = R1.closest_sets(entries, boot=boot)["best"]
     most = most_claims_set(entries)["name"]
     by_name = {e["name"]: e for e in entries}
     chosen = {"best-fit": by_name[best]["changes"], "most-claims": by_name[most]["changes"]}

@@ -65,7 +65,7 @@ def main_effects(doc: dict, keys=None, name: str | None = None, output=None):
     return save(fig, name, output)
 
 
-def r1_scatter(doc: dict, name: str | None = None, output=None):
+def closest_scatter(doc: dict, name: str | None = None, output=None):
     """Every reading set: its distance from the paper's point values (R1) against the
     number of C1-C13 that hold there; the default and the chosen sets marked."""
     r = doc["answers"]["r1"]["sets"]
