@@ -2,15 +2,17 @@
 
 Every claim and finding is defined once, in :mod:`prlib.paper.claims.table` (the paper's
 words, what is measured, the parts and their tests, the other readings, the rule and its
-constants).  The section modules measure what the parts read and judge them:
+constants, and how it is judged).  The section modules compute, once per figure, the values
+the parts read:
 
 * :mod:`prlib.paper.claims.sec6`  C1-C4 (Fig. 2)       · :mod:`prlib.paper.claims.sec61` C5 (Fig. 3)
 * :mod:`prlib.paper.claims.sec62` C6-C9 (Figs. 4, 5)   · :mod:`prlib.paper.claims.sec63` C10-C13 (Figs. 7-9)
 * :mod:`prlib.paper.claims.sec52` C14, C15 (Theorems 1-3) · :mod:`prlib.paper.claims.beyond` B1, B2, ... (ours)
 
-:func:`prlib.paper.claims.rules.judge` turns the parts into a verdict under each reading,
-:mod:`prlib.paper.claims.evidence` writes the evidence; docs/claims.md is generated from
-the table.  A notebook writes its records with :func:`write_section`; ``make reproduce``
+One judge, :func:`prlib.paper.claims.rules.record`, reads each claim's entry of the table
+to turn those values into parts and the parts into a verdict under each reading
+(:func:`prlib.paper.claims.rules.judge`); :mod:`prlib.paper.claims.evidence` writes the
+evidence; docs/claims.md is generated from the table.  A notebook writes its records with :func:`write_section`; ``make reproduce``
 merges them into ``figures/claims.json`` (:func:`merge`).
 """
 from __future__ import annotations

@@ -25,6 +25,10 @@ A *reading* is either a choice the paper leaves open (a field of
 :class:`prlib.paper.config.Readings`, e.g. W_Omega as Table 2's running mean or as the
 greedy gain) or a looser rule for the claim's own words (e.g. "like 1-greedy" as
 "no harm").  :func:`judge` gives the verdict from the parts under each reading.
+
+The table's judge (the end of this module) builds every claim's parts from its section's
+values as its entry of :data:`prlib.paper.claims.table.JUDGE` says: :func:`readings_of`,
+:func:`record`, and :func:`theorem` for a theorem's premises and result.
 """
 from __future__ import annotations
 
@@ -426,10 +430,10 @@ def flatten(per: dict) -> dict:
 
 
 # ------------------------------------------------------------------ the table's judge
-# Every claim of Sec. 6 says in its table entry (``TABLE[cid]["judge"]``) which values its
+# Every claim (C1-C15) says in its table entry (``TABLE[cid]["judge"]``) which values its
 # parts read, which test decides each, under which readings, and how its ``measured`` and
-# ``ours`` are put together; :func:`readings_of` and :func:`record` read that spec, so one
-# judge serves every claim.  A section module only computes the per-run values (its
+# ``ours`` are put together; :func:`readings_of`, :func:`record` and :func:`theorem` read
+# that spec, so one judge serves every claim.  A section module only computes the per-run values (its
 # ``values`` functions: name -> array, first axis the runs, ``fixed:`` names not per run).
 #
 # A spec names a value by its key (formatted with the context first: ``"{lib}:early"``),
