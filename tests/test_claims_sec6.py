@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from prlib.paper.claims import VERDICTS, claim, sec6
-from prlib.paper.claims.rules import record
+from prlib.paper.claims import record
 from prlib.paper.experiments.sec6_baselines import Baselines
 
 K, RUNS = 2000, 10

@@ -9,7 +9,7 @@ import pytest
 
 from prlib.paper import config
 from prlib.paper.claims import sec61, sec62
-from prlib.paper.claims.rules import record
+from prlib.paper.claims import record
 from prlib.paper.experiments.sec61_pi_reuse import Sources
 from prlib.paper.experiments.sec62_prq import Checkpoints, PRQRuns
 from prlib.paper.experiments.sec6_baselines import Baselines

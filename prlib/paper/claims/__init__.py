@@ -105,6 +105,28 @@ def judged(cid: str, j: dict, measured: dict, ours: str, data: dict | None = Non
     return rec
 
 
+def record(cid: str, data: dict) -> dict:
+    """``cid``'s claims.json record from its per-run values: its parts under every reading,
+    the verdict (:func:`prlib.paper.claims.rules.judge`), ``measured`` and ``ours`` as its table entry puts them."""
+    from .rules import _scope, judge, readings_of, theorem
+
+    spec = TABLE[cid]["judge"]
+    if spec.get("kind") == "theorem":  # its numbers and evidence are the theorem's measurements
+        verdict, parts, _ = theorem(cid, data)
+        return claim(cid, {}, verdict, "", parts=parts)
+    j = judge(readings_of(cid, data))
+    s = _scope(cid, data)
+    s.parts = j["parts"]
+    runs = spec.get("runs")
+    return judged(cid, j, s.eval(spec["measured"]), ours=s.eval(spec["ours"]), data=data,
+                  runs=None if runs is None else len(s.value(runs)))
+
+
+def records(values: dict) -> list[dict]:
+    """The records of a section's values (claim id -> its per-run values), in their order."""
+    return [record(cid, data) for cid, data in values.items()]
+
+
 def fit(rec: dict, given: str = "") -> dict:
     """A record's ``evidence``: written from its parts, else ``given``; a ``given`` text that
     is longer than :data:`prlib.paper.claims.evidence.LIMIT` characters, or that stands
@@ -256,3 +278,15 @@ def show(records: list[dict]):
         print(verdict_line(r, decided.get(r["id"])))
     table = [{"id": r["id"], **row} for r in records for row in rows(r)]
     return frame(table, ["id", "part"]) if table else None
+
+
+def _register() -> None:
+    """Every claim of the table gets its rule (:data:`prlib.paper.claims.rules.RULES`)."""
+    from .rules import RULES, Rule
+
+    for cid, e in TABLE.items():
+        if "judge" in e:
+            RULES[cid] = Rule(cid, record)
+
+
+_register()

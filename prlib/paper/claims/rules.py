@@ -28,7 +28,8 @@ greedy gain) or a looser rule for the claim's own words (e.g. "like 1-greedy" as
 
 The table's judge (the end of this module) builds every claim's parts from its section's
 values as its entry of :data:`prlib.paper.claims.table.JUDGE` says: :func:`readings_of`,
-:func:`record`, and :func:`theorem` for a theorem's premises and result.
+and :func:`theorem` for a theorem's premises and result (:func:`prlib.paper.claims.record`
+writes the record).
 """
 from __future__ import annotations
 
@@ -406,7 +407,8 @@ def window_stats(gains, start: int, stop: int) -> dict:
 # ------------------------------------------------------------------ the rules' registry
 #: claim id -> its rule (:class:`Rule`: ``.from_data`` the record from the per-run values,
 #: ``.readings_of`` the readings; the rule's words, constants and judge spec are
-#: ``TABLE[cid]``, prlib.paper.claims.table), registered for every claim of the table.
+#: ``TABLE[cid]``, prlib.paper.claims.table), registered for every claim of the table when
+#: :mod:`prlib.paper.claims` is imported.
 RULES: dict = {}
 
 
@@ -432,8 +434,8 @@ def flatten(per: dict) -> dict:
 # ------------------------------------------------------------------ the table's judge
 # Every claim (C1-C15) says in its table entry (``TABLE[cid]["judge"]``) which values its
 # parts read, which test decides each, under which readings, and how its ``measured`` and
-# ``ours`` are put together; :func:`readings_of`, :func:`record` and :func:`theorem` read
-# that spec, so one judge serves every claim.  A section module only computes the per-run values (its
+# ``ours`` are put together; :func:`readings_of`, :func:`theorem` and
+# :func:`prlib.paper.claims.record` read that spec, so one judge serves every claim.  A section module only computes the per-run values (its
 # ``values`` functions: name -> array, first axis the runs, ``fixed:`` names not per run).
 #
 # A spec names a value by its key (formatted with the context first: ``"{lib}:early"``),
@@ -876,49 +878,15 @@ def theorem(cid: str, data: dict) -> tuple[str, list[dict], list[str]]:
     return ("reproduced" if all(results[k] for k in tested) else "not reproduced"), parts, tested
 
 
-def record(cid: str, data: dict) -> dict:
-    """``cid``'s claims.json record from its per-run values: its parts under every reading,
-    the verdict (:func:`judge`), ``measured`` and ``ours`` as its table entry puts them."""
-    from . import claim, judged
-    from .table import TABLE
-
-    spec = TABLE[cid]["judge"]
-    if spec.get("kind") == "theorem":  # its numbers and evidence are the theorem's measurements
-        verdict, parts, _ = theorem(cid, data)
-        return claim(cid, {}, verdict, "", parts=parts)
-    j = judge(readings_of(cid, data))
-    s = _scope(cid, data)
-    s.parts = j["parts"]
-    runs = spec.get("runs")
-    return judged(cid, j, s.eval(spec["measured"]), ours=s.eval(spec["ours"]), data=data,
-                  runs=None if runs is None else len(s.value(runs)))
-
-
-def records(values: dict) -> list[dict]:
-    """The records of a section's values (claim id -> its per-run values), in their order."""
-    return [record(cid, data) for cid, data in values.items()]
-
-
 class Rule:
     """A claim's rule as :mod:`prlib.paper.claims.stability` applies it: ``from_data(data)``
-    its record, ``readings_of(data)`` its readings (a batch of subsets at once)."""
+    its record (``record(cid, data)``), ``readings_of(data)`` its readings (a batch of subsets
+    at once; None for a theorem, whose subsets are judged one by one)."""
 
-    def __init__(self, cid: str):
+    def __init__(self, cid: str, record):
         from .table import TABLE
 
         self.cid, self.constants = cid, TABLE[cid]["constants"]
         self.from_data = lambda data: record(cid, data)
-        # a theorem's verdict is not judge()'s: its subsets are judged one by one
         theorem_kind = TABLE[cid]["judge"].get("kind") == "theorem"
         self.readings_of = None if theorem_kind else (lambda data: readings_of(cid, data))
-
-
-def _register_table() -> None:
-    from .table import TABLE
-
-    for cid, e in TABLE.items():
-        if "judge" in e:
-            RULES[cid] = Rule(cid)
-
-
-_register_table()

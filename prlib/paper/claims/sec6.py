@@ -11,8 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import records
 from ...results import end_window
-from .rules import mean_se, records, run_means
+from .rules import mean_se, run_means
 
 
 def _windows(gains: np.ndarray, curve: str = "window"):

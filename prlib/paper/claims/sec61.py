@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import frame
+from . import frame, records
 from .table import constant
-from .rules import mean_se, records
+from .rules import mean_se
 
 #: Steps that make "the initial steps" and "the final steps" of an episode (of H = 100).
 C5_STEPS = constant("C5", "C5_STEPS")

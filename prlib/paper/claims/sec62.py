@@ -17,10 +17,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import frame
+from . import frame, records
 from ...results import end_window
 from .table import constant
-from .rules import flatten, mean_se, records, run_means
+from .rules import flatten, mean_se, run_means
 
 #: "Greater than 0.1 in only 500 iterations": the mean gain of episodes 401-500.
 FIG4_EARLY = constant("C6", "FIG4_EARLY")

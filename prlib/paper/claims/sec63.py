@@ -15,9 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import frame, scale_note
+from . import frame, record, records, scale_note
 from .table import constant
-from .rules import flatten, mean_se, record, records, run_means
+from .rules import flatten, mean_se, run_means
 
 #: Tasks that make "the start" and "the end" of a sequence of Fig. 9 (the first / last 10 of 50).
 FIG9_WINDOW = constant("C12", "FIG9_WINDOW")

@@ -211,7 +211,7 @@ def judge_group(cfgs: list, audits: list) -> list[dict]:
     against the sets judged one by one).  Returns one ``{"claims", "numbers"}`` per set,
     the numbers those of each section's ``numbers`` (the readings matrix's)."""
     from ..claims import sec6, sec52, sec61, sec62, sec63
-    from ..claims.rules import records as records_of
+    from ..claims import records as records_of
     from . import sec6_baselines, sec52_theory, sec61_pi_reuse, sec62_prq, sec63_plpr
 
     if len({json.dumps(run_key(_changes(c)), sort_keys=True) for c in cfgs}) > 1:
