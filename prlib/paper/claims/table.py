@@ -11,9 +11,12 @@ readings and looser rules it may be judged under, each ``of the model`` (a field
 words, and ``constants``, its thresholds, margins and bands.  ``rule`` and ``constants``
 are what docs/rules.lock hashes (:func:`prlib.paper.claims.docs.rule_hash`); the section
 modules read their thresholds from here (:func:`constant`), and docs/claims.md is
-written from this table (:mod:`prlib.paper.claims.docs`).
+written from this table (:mod:`prlib.paper.claims.docs`).  ``judge`` (from :data:`JUDGE`)
+is how the one judge of :mod:`prlib.paper.claims.rules` builds the claim's parts from its
+section's values, under which readings, and its record's ``measured`` and ``ours``.
 
-A finding's entry gives its id, section, figure, statement and notebook.
+A finding's entry gives its id, the function that records it (``measure``), section,
+figure, statement and notebook.
 """
 from __future__ import annotations
 
