@@ -1,4 +1,4 @@
-"""The factorial over the readings (issue 21): its enumeration, its equivalences, and
+"""The factorial over the readings: its enumeration, its equivalences, and
 that it gives the same records locally and on a Dask cluster, and resumes."""
 import json
 

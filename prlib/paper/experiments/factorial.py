@@ -1,4 +1,4 @@
-"""Every reading together: the full factorial over the paper's open choices (issue 21).
+"""Every reading together: the full factorial over the paper's open choices.
 
 * :data:`FACTORS`  the readings crossed and their values (the default first): with
   ``noise``, ``curve`` and ``scratch_schedule``, 2**6 x 3 x 2 x 2 = 768 reading sets.
