@@ -158,7 +158,7 @@ def run_set(changes: dict, params: str | None = None, judge: str = f"{__name__}:
 
 
 #: The theory audits (notebook 05's C14, C15: 43 s of a set's 70 s on one core) run on this
-#: subset of the sets, fixed before the run (issue 21): the default and every alternative
+#: subset of the sets, fixed before the run: the default and every alternative
 #: of every reading alone; :func:`readings` adds the best-fit and the most-claims sets
 #: once the factorial has named them.  Every other claim runs under every set.
 def audit_subset(factors: dict = FACTORS) -> tuple:
