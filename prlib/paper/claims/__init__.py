@@ -215,7 +215,8 @@ def merge(output=None) -> list[dict]:
             continue
         for r in json.loads(f.read_text()):
             # a section written before its evidence was fitted (notebook 08's, own target)
-            records[r["id"]] = fit(r, r["evidence"]) if len(r["evidence"]) > LIMIT else r
+            given = r.get("evidence", "")
+            records[r["id"]] = fit(r, given) if len(given) > LIMIT else r
     for f in sorted(sections_dir(output).glob("*.runs.npz")):
         with np.load(f, allow_pickle=False) as z:
             runs.update({k: z[k] for k in z.files})
