@@ -2,15 +2,17 @@
 
 Every claim and finding is defined once, in :mod:`prlib.paper.claims.table` (the paper's
 words, what is measured, the parts and their tests, the other readings, the rule and its
-constants).  The section modules measure what the parts read and judge them:
+constants, and how it is judged).  The section modules compute, once per figure, the values
+the parts read:
 
 * :mod:`prlib.paper.claims.sec6`  C1-C4 (Fig. 2)       · :mod:`prlib.paper.claims.sec61` C5 (Fig. 3)
 * :mod:`prlib.paper.claims.sec62` C6-C9 (Figs. 4, 5)   · :mod:`prlib.paper.claims.sec63` C10-C13 (Figs. 7-9)
 * :mod:`prlib.paper.claims.sec52` C14, C15 (Theorems 1-3) · :mod:`prlib.paper.claims.beyond` B1, B2, ... (ours)
 
-:func:`prlib.paper.claims.rules.judge` turns the parts into a verdict under each reading,
-:mod:`prlib.paper.claims.evidence` writes the evidence; docs/claims.md is generated from
-the table.  A notebook writes its records with :func:`write_section`; ``make reproduce``
+One judge, :func:`prlib.paper.claims.rules.record`, reads each claim's entry of the table
+to turn those values into parts and the parts into a verdict under each reading
+(:func:`prlib.paper.claims.rules.judge`); :mod:`prlib.paper.claims.evidence` writes the
+evidence; docs/claims.md is generated from the table.  A notebook writes its records with :func:`write_section`; ``make reproduce``
 merges them into ``figures/claims.json`` (:func:`merge`).
 """
 from __future__ import annotations
@@ -103,6 +105,28 @@ def judged(cid: str, j: dict, measured: dict, ours: str, data: dict | None = Non
     return rec
 
 
+def record(cid: str, data: dict) -> dict:
+    """``cid``'s claims.json record from its per-run values: its parts under every reading,
+    the verdict (:func:`prlib.paper.claims.rules.judge`), ``measured`` and ``ours`` as its table entry puts them."""
+    from .rules import _scope, judge, readings_of, theorem
+
+    spec = TABLE[cid]["judge"]
+    if spec.get("kind") == "theorem":  # its numbers and evidence are the theorem's measurements
+        verdict, parts, _ = theorem(cid, data)
+        return claim(cid, {}, verdict, "", parts=parts)
+    j = judge(readings_of(cid, data))
+    s = _scope(cid, data)
+    s.parts = j["parts"]
+    runs = spec.get("runs")
+    return judged(cid, j, s.eval(spec["measured"]), ours=s.eval(spec["ours"]), data=data,
+                  runs=None if runs is None else len(s.value(runs)))
+
+
+def records(values: dict) -> list[dict]:
+    """The records of a section's values (claim id -> its per-run values), in their order."""
+    return [record(cid, data) for cid, data in values.items()]
+
+
 def fit(rec: dict, given: str = "") -> dict:
     """A record's ``evidence``: written from its parts, else ``given``; a ``given`` text that
     is longer than :data:`prlib.paper.claims.evidence.LIMIT` characters, or that stands
@@ -191,7 +215,8 @@ def merge(output=None) -> list[dict]:
             continue
         for r in json.loads(f.read_text()):
             # a section written before its evidence was fitted (notebook 08's, own target)
-            records[r["id"]] = fit(r, r["evidence"]) if len(r["evidence"]) > LIMIT else r
+            given = r.get("evidence", "")
+            records[r["id"]] = fit(r, given) if len(given) > LIMIT else r
     for f in sorted(sections_dir(output).glob("*.runs.npz")):
         with np.load(f, allow_pickle=False) as z:
             runs.update({k: z[k] for k in z.files})
@@ -254,3 +279,15 @@ def show(records: list[dict]):
         print(verdict_line(r, decided.get(r["id"])))
     table = [{"id": r["id"], **row} for r in records for row in rows(r)]
     return frame(table, ["id", "part"]) if table else None
+
+
+def _register() -> None:
+    """Every claim of the table gets its rule (:data:`prlib.paper.claims.rules.RULES`)."""
+    from .rules import RULES, Rule
+
+    for cid, e in TABLE.items():
+        if "judge" in e:
+            RULES[cid] = Rule(cid, record)
+
+
+_register()
