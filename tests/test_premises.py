@@ -275,10 +275,14 @@ def test_the_committed_premises_are_the_papers_and_in_claims_json():
     for d, v in own["deltas"].items():
         assert v["proper"] == pytest.approx(committed["C14"]["measured"][d]["i"]["fraction_proper"], abs=1e-4)
         assert v["one_way"] == pytest.approx(committed["C14"]["measured"][d]["ii"]["one_way_fraction"], abs=1e-4)
+    # the README has one line per claim C1-C15; the verdict list has every record, settings too
     readme = (ROOT / "README.md").read_text()
     rows = readme.split("<!-- claims:start -->")[1].split("<!-- claims:end -->")[0].strip().splitlines()
-    ids = [line.split("|")[1].strip() for line in rows if line.startswith("| ")][2:]  # after header, rule
-    assert ids == list(committed)
+    ids = [line.split("|")[1].split("(")[0].strip() for line in rows if line.startswith("| ")][2:]
+    assert ids == [c for c in CLAIMS if c.startswith("C")]
+    listed = (FIGURES / "verdicts.md").read_text()
+    for rec in data["claims"]:
+        assert f"- {rec['id']}: " in listed, rec["id"]
 
 
 def _theorems_all_hold():

@@ -146,6 +146,10 @@ def verdict_line(own: dict, decided: dict | None = None) -> str:
     Without a 100-run record (or when ``own`` is it), ``own`` alone."""
     n = own.get("runs")
     at = f" at {n} runs" if n else ""
+    if (decided is not None and decided is not own and n is None and own["verdict"] != "finding"
+            and own.get("measured") == decided.get("measured")):  # C5: no per-run values
+        return (f"{own['id']}: {decided['verdict']} at 100 runs, as here: its measurement does not "
+                f"depend on the number of runs")
     if decided is None or decided is own or own.get("runs") == decided.get("runs"):
         s = strict(own)
         return f"{own['id']}: {own['verdict']}{at}" + (f" ({s})" if s else "") + \
