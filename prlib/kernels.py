@@ -18,6 +18,7 @@ so the results do not depend on how the runs are split into blocks or threads
 Compilation: the helpers are marked ``forceinline``, inlined by LLVM, which
 compiles in a fraction of the time of numba's IR-level inlining and runs as
 fast; :func:`_episode` is one function shared by both drivers, compiled once.
+The helpers and :func:`_episode` carry no reference counting (see ``_inline``).
 Every argument reaches the kernels with one type (the tuples fix them), so
 each function has one specialization.
 
@@ -72,7 +73,13 @@ _M2 = np.uint64(0x94D049BB133111EB)
 _S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
 _TO_UNIT = 1.0 / 9007199254740992.0  # 2**-53
 
-_inline = njit(forceinline=True, error_model="numpy")  # a helper, inlined by LLVM
+# The helpers and the episode loop neither allocate nor keep an array: they are compiled
+# without reference counting (numba's ``_nrt=False``).  Under reference counting every
+# inlined helper taking Q or the walls increfs and decrefs it on each call, an atomic pair
+# per step that numba's pruning of such pairs misses behind the branches of an action's
+# choice (its search stops after 15 blocks); the callers (the drivers, the Python
+# interface) hold the arrays for the whole call.
+_inline = njit(forceinline=True, error_model="numpy", _nrt=False)  # a helper, inlined by LLVM
 
 
 # ---------------------------------------------------------------- the kernels' parameters
@@ -367,7 +374,7 @@ def _move(wall, x, y, a, wall_rule, st):
 
 
 # ---------------------------------------------------------------- an episode (Table 1)
-@njit(nogil=True, error_model="numpy")
+@njit(nogil=True, error_model="numpy", _nrt=False)
 def _episode(world, learning, act, Q, goal, past, st):
     """One Q-learning episode, the inner loop of Table 1, acting as ``act`` says
     (:class:`Acting`; ``past`` is read only where psi > 0, else it may be empty).
@@ -419,11 +426,12 @@ def learn_runs(runs, world, learning, act, schedule, library):
         p = runs.past_index[r]
         past = library[p] if p >= 0 else no_policy
         psi = act.psi if p >= 0 else 0.0
+        Q = runs.Q[r]  # one view per run, not one per episode
         for k in range(runs.gains.shape[1]):
             eps = min(act.eps + k * schedule.deps, 1.0)
             tau = act.tau + k * schedule.dtau
             k_act = Acting(act.rule, eps, tau, psi, act.nu, act.eps_from_psi)
-            st, g, n = _episode(world, learning, k_act, runs.Q[r], runs.goals[r], past, st)
+            st, g, n = _episode(world, learning, k_act, Q, runs.goals[r], past, st)
             runs.gains[r, k] = g
             runs.steps[r, k] = n
 
@@ -522,13 +530,14 @@ def prq_runs(runs, world, learning, prq, omega, reuse):
     for r in range(runs.seeds.shape[0]):
         st = runs.seeds[r]
         n = runs.lib_size[r] + 1
+        Q = runs.Q[r]
         for k in range(runs.gains.shape[1]):
             st, j = choose_policy(prq, W, U, r, n, k, P, st)
             if j == 0:
-                st, g, m = _episode(world, learning, omega, runs.Q[r], runs.goals[r], no_policy, st)
+                st, g, m = _episode(world, learning, omega, Q, runs.goals[r], no_policy, st)
             else:
-                st, g, m = _episode(world, learning, reuse, runs.Q[r], runs.goals[r],
-                                    runs.library[r, j - 1], st)
+                st, g, m = _episode(world, learning, reuse, Q, runs.goals[r], runs.library[r, j - 1],
+                                    st)
             if j == 0 and prq.w_window > 0 and U[r, 0] >= prq.w_window:
                 W[r, 0] += (g - W[r, 0]) / prq.w_window  # an exponential window of recent episodes
             else:
