@@ -39,7 +39,7 @@ from prlib.results import run_seeds
 
 RUNS, EPISODES, HORIZON, ALPHA, GAMMA, SEED = 10, 2000, 100, 0.05, 0.95, 2013
 EPS0, DEPS = 0.0, 0.0005
-TARGET = 20e6  # steps/s on one core (issue 2)
+TARGET = 20e6  # steps/s on one core, the engine's floor on the office map
 
 
 # ------------------------------------------------------------------ timing

@@ -1,4 +1,4 @@
-"""Where the time of the factorial over the readings goes (issue 21), and a projection
+"""Where the time of the factorial over the readings goes (``make readings``), and a projection
 of the full factorial.
 
 Every experiment of notebooks 01-05 is run once at the paper's scale under the default

@@ -11,8 +11,8 @@ Prints, in one run, environment steps per second for
   the engine's move rule and order of random draws, on ``random.random``) and
   in C (``benchmarks/reference.c``, compiled here with ``gcc -O2`` into the
   git-ignored ``benchmarks/_build/``; skipped with a message without a compiler);
-* the ratios engine/C per core and engine/Python, against the issue's target
-  engine >= 0.8 x C per core;
+* the ratios engine/C per core and engine/Python, against the target
+  engine >= 1.0 x C per core (the engine as fast as plain compiled code);
 * a check that the C loop runs the same workload: its mean gain and mean
   episode length over many runs agree with the engine's (a two-sample z test
   on independent seeds), and with the same seeds its episode lengths match;
@@ -54,7 +54,7 @@ from prlib.reuse import pi_reuse, prq_learning
 HERE = Path(__file__).resolve().parent
 BUILD = HERE / "_build"  # git-ignored
 SOURCE = HERE / "reference.c"
-TARGET_C_RATIO = 0.8  # issue 6: engine >= 0.8 x C per core
+TARGET_C_RATIO = 1.0  # engine >= 1.0 x C per core: as fast as the same loop in C
 TARGET_REPRODUCE_S = {"paper": 90.0, "repetitions100": 900.0}
 
 
