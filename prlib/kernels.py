@@ -62,7 +62,10 @@ EQ4_CHOICES = ("sample", "argmax")
 UCB1, THOMPSON, EPS_DECAY, FIXED = 2, 3, 4, 5
 CHOICE_RULES = EQ4_CHOICES + ("ucb1", "thompson", "eps-decay", "fixed")
 
-N_ACTIONS = 4  # N, E, S, W: a compile-time constant, so the action loops unroll
+# N, E, S, W.  A constant of the module, so once LLVM has inlined the helpers the action
+# loops unroll; an int64 rather than a Python int, which numba would type as the literal 4
+# and compile every helper it is passed to once more for.
+N_ACTIONS = np.int64(4)
 NOISE = 0.2  # U(-0.2, 0.2) added to a move's end (Sec. 6; where: the noise reading)
 DX = np.array([0.0, 1.0, 0.0, -1.0])  # N, E, S, W
 DY = np.array([-1.0, 0.0, 1.0, 0.0])
@@ -186,21 +189,30 @@ def randint(st, n):
 # a row view would be a new array, reference-counted, in every step.
 
 @_inline
+def _index(i):
+    """A row, column or cell index, never negative, as numba's unsigned type: numba reads a
+    negative signed index from the end (Python's rule), a test and an add on every access
+    of the hot loop, which an unsigned index skips."""
+    return np.uint64(i)
+
+
+@_inline
 def arg_max(X, i, n, st):
     """arg max_j X[i, j] over j < n, ties broken uniformly at random (one draw, only on a tie)."""
-    best = X[i, 0]
-    n_best = 1
+    row = _index(i)
+    best = X[row, 0]
+    n_best = np.int64(1)  # typed int64 from the start: a literal 1 compiles randint once more
     for j in range(1, n):
-        if X[i, j] > best:
-            best = X[i, j]
+        if X[row, j] > best:
+            best = X[row, j]
             n_best = 1
-        elif X[i, j] == best:
+        elif X[row, j] == best:
             n_best += 1
     pick = 0
     if n_best > 1:
         st, pick = randint(st, n_best)
     for j in range(n):
-        if X[i, j] == best:
+        if X[row, j] == best:
             if pick == 0:
                 return st, j
             pick -= 1
@@ -224,12 +236,13 @@ def softmax(X, i, n, tau):
     - m)), and P_j = _weight(tau, X[i, j] - m) / Z.  A larger tau is greedier.  (The
     weights are recomputed where used: stored in an array, they would cost the hot loop
     a memory write that may alias Q.)"""
-    best = X[i, 0]
+    row = _index(i)
+    best = X[row, 0]
     for j in range(1, n):
-        best = max(best, X[i, j])
+        best = max(best, X[row, j])
     total = 0.0
     for j in range(n):
-        total += _weight(tau, X[i, j] - best)
+        total += _weight(tau, X[row, j] - best)
     return best, total
 
 
@@ -248,8 +261,9 @@ def boltzmann_action(Q, s, tau, st):
     best, total = softmax(Q, s, N_ACTIONS, tau)
     st, u = uniform(st)
     u *= total
+    row = _index(s)
     for a in range(N_ACTIONS - 1):
-        u -= _weight(tau, Q[s, a] - best)
+        u -= _weight(tau, Q[row, a] - best)
         if u < 0.0:
             return st, a
     return st, N_ACTIONS - 1
@@ -320,7 +334,7 @@ def _blocked(wall, x, y, nx, ny, path):
     if nx < 0.0 or ny < 0.0:
         return True
     cx, cy = int(nx), int(ny)
-    if cy >= wall.shape[0] or cx >= wall.shape[1] or wall[cy, cx]:
+    if cy >= wall.shape[0] or cx >= wall.shape[1] or wall[_index(cy), _index(cx)]:
         return True
     sx, sy = int(x), int(y)
     if path and abs(cx - sx) + abs(cy - sy) > 1:
@@ -395,19 +409,20 @@ def _episode(world, learning, act, Q, goal, past, st):
             st, u = uniform(st)
             follow_past = u < psi_h
         if follow_past:
-            a = past[s]
+            a = past[_index(s)]
         else:
             e = 1.0 - psi_h if act.eps_from_psi else act.eps
             st, a = _select(Q, s, act.rule, e, act.tau, st)
         st, x, y = _move(wall, x, y, a, world.wall_rule, st)
         s2 = int(y) * ncols + int(x)
+        i, j, i2 = _index(s), _index(a), _index(s2)  # Q's rows s, s2 and column a
         if s2 == goal:
-            Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * 1.0
+            Q[i, j] = (1.0 - alpha) * Q[i, j] + alpha * 1.0
             return st, gamma ** (h + learning.gain_shift), h + 1
-        best = Q[s2, 0]
+        best = Q[i2, 0]
         for b in range(1, N_ACTIONS):
-            best = max(best, Q[s2, b])
-        Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * gamma * best
+            best = max(best, Q[i2, b])
+        Q[i, j] = (1.0 - alpha) * Q[i, j] + alpha * gamma * best
         s = s2
         psi_h *= act.nu
     return st, 0.0, learning.H
