@@ -1,6 +1,6 @@
 """Where the wall time and the CPU of ``make reproduce`` go (``make profile``).
 
-    python benchmarks/profile_reproduce.py [--commit REV] [--keep DIR] [--json out.json]
+    python benchmarks/profile_reproduce.py [--commit REV] [--keep DIR] [--json out.json] [--doc PATH]
 
 Clones the checkout's last commit (or ``--commit``) into a temporary folder (a fresh clone: no numba cache,
 no result cache; ``.venv`` linked to the checkout's), runs ``make bench`` there for the
@@ -17,6 +17,10 @@ Last, whether the fresh run left the clone's ``figures`` and ``notebooks`` as co
 
 Budgets scale with the machine: the bars are 90 s (fresh) and 60 s (warm) times
 38.7 / (the engine's 1-thread M steps/s of the same run's ``make bench``).
+
+The report is also written to ``docs/performance.md`` (``--doc``), dated and naming the
+machine; when the load average at the start or the end exceeds half the CPU count the page
+says its numbers are provisional.  ``make profile`` on an idle machine replaces it whole.
 """
 from __future__ import annotations
 
@@ -39,6 +43,7 @@ HOOKS = HERE / "profile_hooks"
 REFERENCE_RATE = 38.7  # M steps/s of the engine where the budgets were set
 BUDGET = {"fresh": 90.0, "warm": 60.0}
 CATEGORIES = ("compile", "cache load", "engine", "judging", "plotting", "experiment")
+DOC = ROOT / "docs" / "performance.md"
 
 
 def _env(clone: Path, out: Path) -> dict:
@@ -57,6 +62,15 @@ def _make(clone: Path, target: str, env: dict, log: Path) -> tuple[float, float]
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+
+
+def bench_lines(log: Path) -> list[str]:
+    """``make bench``'s table and ratios, as printed (from its "Workload" line to its
+    same-workload check)."""
+    text = log.read_text().splitlines()
+    start = next((i for i, ln in enumerate(text) if ln.startswith("Workload:")), 0)
+    end = next((i for i, ln in enumerate(text) if ln.startswith("make reproduce (build")), len(text))
+    return [ln for ln in text[start:end]]
 
 
 def engine_rate(log: Path) -> float:
@@ -124,11 +138,54 @@ def report(name: str, wall: float, cpu: float, data: dict, rate: float) -> list[
     return lines + [""]
 
 
+def machine() -> dict:
+    """The CPU model (``lscpu``'s model name), the CPU count and the load average now."""
+    try:
+        out = subprocess.run(["lscpu"], capture_output=True, text=True).stdout
+        name = next(ln.split(":", 1)[1].strip() for ln in out.splitlines() if ln.startswith("Model name"))
+    except (OSError, StopIteration):
+        name = _cpu_name()
+    return {"cpu": name, "cpus": os.cpu_count(), "load": os.getloadavg()[0]}
+
+
+def write_doc(path: Path, head: dict, rate: float, c_ratio: float, bench: list[str],
+              sections: list[str], status: str, tail: dict) -> None:
+    """docs/performance.md: this run's report, dated, on its machine, provisional when loaded."""
+    loaded = max(head["load"], tail["load"]) > 0.5 * head["cpus"]
+    lines = ["# Performance: where the time of `make reproduce` goes", "",
+             "<!-- Written by `make profile` (benchmarks/profile_reproduce.py); edit the script, "
+             "not this page. -->", ""]
+    if loaded:
+        lines += [f"> **Provisional.** Measured on a loaded machine (load average {head['load']:.2f} "
+                  f"at the start, {tail['load']:.2f} at the end, on {head['cpus']} CPUs): other jobs "
+                  "shared the cores, so the absolute times and rates below are not budget measurements; "
+                  "ratios taken in the same run (the engine against the C loop) are roughly fair. "
+                  "Rerun `make profile` on an idle machine to replace this page.", ""]
+    lines += [f"Measured {head['date']} on {head['cpu']}, {head['cpus']} CPUs; commit {head['commit']}; "
+              f"load average {head['load']:.2f} at the start, {tail['load']:.2f} at the end.", "",
+              "Regenerate: `make profile` (clones the last commit into a temporary folder, runs "
+              "`make reproduce` fresh, `make bench`, then `make reproduce` warm, and rewrites this page).", "",
+              "## The engine", "",
+              f"Epsilon-greedy Q-learning on the office map, one thread: {rate:.2f} M steps/s, "
+              f"{c_ratio:.2f} x the same episodes in C (`benchmarks/reference.c`, `gcc -O2`) timed in the "
+              "same run. `make bench`'s output:", "", "```", *bench, "```", "",
+              "## `make reproduce`, fresh and warm", "",
+              "*fresh*: a new clone, no numba cache and no result cache, so every kernel it uses is "
+              "compiled (the `compile: ...` rows are the compile time of each kernel on a fresh machine); "
+              "*warm*: after `make clean-cache`, the numba cache kept (`cache load: ...` rows) and every "
+              "result recomputed. Columns: seconds; *outside kernel* is the notebook's kernel start, "
+              "papermill and nbconvert; *experiment* the experiments' own Python.", ""]
+    lines += [ln.replace("## fresh:", "### fresh:").replace("## warm:", "### warm:") for ln in sections]
+    lines += [f"figures/ and notebooks/ after the fresh run: {status}", ""]
+    path.write_text("\n".join(lines).rstrip() + "\n")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--commit", default=None, help="profile this commit (default: HEAD)")
     ap.add_argument("--keep", type=Path, default=None, help="clone here and keep it (default: a temporary folder)")
     ap.add_argument("--json", type=Path, default=None, help="also write the numbers here")
+    ap.add_argument("--doc", type=Path, default=DOC, help=f"write the report here (default {DOC.relative_to(ROOT)})")
     args = ap.parse_args(argv)
     base = args.keep or Path(tempfile.mkdtemp(prefix="prlib-profile-"))
     clone = base / "clone"
@@ -141,9 +198,10 @@ def main(argv=None) -> int:
     logs.mkdir(exist_ok=True)
     commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=clone, capture_output=True,
                             text=True).stdout.strip()
-    print(f"# make reproduce, profiled: commit {commit}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
-          f"{_cpu_name()}, {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.2f}\n")
-    results = {}
+    head = {**machine(), "commit": commit, "date": time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}
+    print(f"# make reproduce, profiled: commit {commit}, {head['date']}, "
+          f"{head['cpu']}, {head['cpus']} CPUs, load average {head['load']:.2f}\n")
+    results, sections = {}, []
     rate = None
     for name in ("fresh", "warm"):
         out = base / f"profile-{name}"
@@ -159,9 +217,14 @@ def main(argv=None) -> int:
             rate, c_ratio = engine_rate(logs / "bench.log")
             print(f"make bench: engine {rate:.2f} M steps/s on 1 thread, {c_ratio:.2f} x the C loop\n")
         results[name] = {"wall": wall, "cpu": cpu, **collect(out)}
-        print("\n".join(report(name, wall, cpu, results[name], rate)))
-    print("figures/ and notebooks/ after the fresh run: "
-          + ("as committed (git status clean)" if not status else f"CHANGED:\n{status}"))
+        section = report(name, wall, cpu, results[name], rate)
+        sections += section
+        print("\n".join(section))
+    said = "as committed (git status clean)" if not status else f"CHANGED:\n{status}"
+    print("figures/ and notebooks/ after the fresh run: " + said)
+    if args.doc:
+        write_doc(args.doc, head, rate, c_ratio, bench_lines(logs / "bench.log"), sections, said, machine())
+        print(f"wrote {args.doc}")
     if args.json:
         args.json.write_text(json.dumps({"rate": rate, "c_ratio": c_ratio, "runs": results,
                                          "git_status": status}, indent=2) + "\n")
