@@ -206,8 +206,7 @@ def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
     """
     if not isinstance(strategy, Strategy):
         raise PrlibError(f"strategy: expected a prlib.exploration.Strategy, got {show(strategy)}")
-    starts = start_states(readings, domain)
-    goals = check_goals(goals, domain, starts)
+    goals = check_goals(goals, domain, start_states(readings, domain))
     seeds = check_seeds("seeds", seeds)
     runs = check_int("runs (len(seeds))", seeds.shape[0], 1)
     if goals.shape != (runs,):
@@ -216,14 +215,31 @@ def learn(goals: np.ndarray, seeds: np.ndarray, strategy: Strategy, q: QParams,
     psi = check_float("psi", psi, 0.0, 1.0)
     nu = check_float("nu", nu, 0.0, 1.0)
     check_run_memory(runs, q.episodes, domain)
-    if library is None or (hasattr(library, "__len__") and len(library) == 0):
-        library = np.zeros((0, S), dtype=np.int8)  # nothing reused
-    library = per_run(check_policies("library", library, domain), np.int8)
+    library = check_library(library, domain)
     past_index = check_integers("past_index", np.full(runs, -1) if past_index is None else past_index,
                                 -1, len(library) - 1)
     if past_index.shape != (runs,):
         raise PrlibError(f"past_index: expected {runs} indices in [-1, {len(library) - 1}]")
     Q = np.zeros((runs, S, A)) if Q0 is None else check_array("Q0", Q0, (runs, S, A)).copy()
+    return _learn(goals, seeds, strategy, q, readings, domain, library, past_index, psi, nu,
+                  eps_from_psi, Q, n_threads)
+
+
+def check_library(library, domain: Domain) -> np.ndarray:
+    """The policies pi-reuse may reuse, as the kernels take them (int8, n x S); None or
+    an empty list: none."""
+    if library is None or (hasattr(library, "__len__") and len(library) == 0):
+        library = np.zeros((0, domain.n_states), dtype=np.int8)  # nothing reused
+    return per_run(check_policies("library", library, domain), np.int8)
+
+
+def _learn(goals, seeds, strategy, q, readings, domain, library, past_index, psi, nu, eps_from_psi,
+           Q, n_threads) -> LearningResult:
+    """:func:`learn` on values its checks have given: ``goals`` and ``past_index`` int64
+    and ``seeds`` uint64 (one per run), ``library`` from :func:`check_library`, ``Q``
+    (runs x S x A, float64) the start, updated in place.  Callers that have checked their
+    own arguments (:func:`q_learning`, :func:`prlib.reuse.reuse_runs`) call it directly."""
+    runs = seeds.shape[0]
     gains = np.zeros((runs, q.episodes))
     steps = np.zeros((runs, q.episodes), dtype=np.int32)
     runs_ = kernels.LearnRuns(per_run(seeds, np.uint64), per_run(goals, np.int64),
@@ -248,8 +264,10 @@ def q_learning(task: Task | str, strategy_name: Strategy | str = "egreedy", runs
     s = strategy(strategy_name, exploration)
     runs = check_int("runs", runs, 1)
     check_run_memory(runs, q.episodes, t.domain)
-    res = learn(np.full(runs, t.state), run_seeds(seed, runs), s, q, readings, domain=t.domain,
-                n_threads=n_threads)
+    goals = np.full(runs, check_goals([t.state], t.domain, start_states(readings, t.domain))[0])
+    S, A = t.domain.n_states, t.domain.n_actions
+    res = _learn(goals, run_seeds(seed, runs), s, q, readings, t.domain, check_library(None, t.domain),
+                 np.full(runs, -1, np.int64), 0.0, 1.0, False, np.zeros((runs, S, A)), n_threads)
     res.params = {"algorithm": "q_learning", "task": list(t.goal), "strategy": asdict(s),
                   "runs": runs, "seed": seed, **asdict(q), **asdict(readings)}
     return res

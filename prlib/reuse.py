@@ -16,8 +16,8 @@ from .checks import (PrlibError, check_array, check_choice, check_float, check_i
                      check_memory, check_seeds, show)
 from .settings import PRQParams, QParams, Readings, ReuseParams, checked
 from .domain import OFFICE, Domain, Task, as_task, check_domain, check_policies, same_map
-from .exploration import (Strategy, acting, check_goals, check_run_memory, in_parallel, learn, learning,
-                          per_run, start_states, threads, world)
+from .exploration import (Strategy, _learn, acting, check_goals, check_library, check_run_memory,
+                          in_parallel, learning, per_run, start_states, threads, world)
 from .progress import progress
 from .results import LearningResult, run_seeds
 
@@ -89,7 +89,7 @@ def evaluate(policies, goals, seeds, episodes: int, q: QParams = QParams(),
     episodes = check_int("episodes", episodes, 1)
     seeds = check_seeds("seeds", seeds)
     n = check_int("runs (len(seeds))", len(seeds), 1)
-    goal_states = check_goals(goals, domain)
+    goal_states = check_goals(goals, domain, start_states(readings, domain))
     if goal_states.shape not in ((), (1,), (n,)):
         raise PrlibError(f"goals: expected one goal state or one per seed ({n}), "
                          f"got shape {goal_states.shape}")
@@ -111,12 +111,13 @@ def evaluate(policies, goals, seeds, episodes: int, q: QParams = QParams(),
     for a in _chunked(n, chunk, "evaluation runs"):
         b = min(a + chunk, n)
         if is_q:
-            r = learn(goal_states[a:b], seeds[a:b], Strategy("greedy", kernels.GREEDY), q0,
-                      readings, domain, Q0=p[a:b], n_threads=n_threads)
+            r = _learn(goal_states[a:b], seeds[a:b], Strategy("greedy", kernels.GREEDY), q0, readings,
+                       domain, check_library(None, domain), np.full(b - a, -1, np.int64), 0.0, 1.0,
+                       False, p[a:b].copy(), n_threads)
         else:
-            r = learn(goal_states[a:b], seeds[a:b], Strategy("follow", kernels.EGREEDY), q0,
-                      readings, domain, library=p[a:b], past_index=np.arange(b - a),
-                      psi=1.0, nu=1.0, eps_from_psi=True, n_threads=n_threads)
+            r = _learn(goal_states[a:b], seeds[a:b], Strategy("follow", kernels.EGREEDY), q0, readings,
+                       domain, per_run(p[a:b], np.int8), np.arange(b - a, dtype=np.int64), 1.0, 1.0,
+                       True, np.zeros((b - a, S, A)), n_threads)
         out[a:b] = r.gains
     return out
 
@@ -161,7 +162,7 @@ def reuse_runs(policies, past_index, goal_states, seeds, q: QParams = QParams(),
     the kernel ``chunk`` at a time, so the Q tables they carry stay small."""
     seeds = check_seeds("seeds", seeds)
     n = check_int("runs (len(seeds))", len(seeds), 1)
-    goal_states = check_goals(goal_states, domain)
+    goal_states = check_goals(goal_states, domain, start_states(readings, domain))
     past_index = check_integers("past_index", past_index, -1)
     for name, a in (("goal_states", goal_states), ("past_index", past_index)):
         if a.shape != (n,):
@@ -172,14 +173,25 @@ def reuse_runs(policies, past_index, goal_states, seeds, q: QParams = QParams(),
     if Q0 is not None:
         Q0 = check_array("Q0", Q0, (n, S, A))
     check_run_memory(n, q.episodes, domain)
+    library = check_library(policies, domain)
+    past_index = check_integers("past_index", past_index, -1, len(library) - 1)
+    return _reuse_runs(library, past_index, goal_states, seeds, q, reuse, readings, domain, Q0, eps,
+                       n_threads, chunk)
+
+
+def _reuse_runs(library, past_index, goal_states, seeds, q, reuse, readings, domain, Q0, eps,
+                n_threads, chunk=CHUNK) -> LearningResult:
+    """:func:`reuse_runs` on checked values (``library`` from
+    :func:`prlib.exploration.check_library`, ``Q0`` float64 runs x S x A or None)."""
+    n = len(seeds)
+    S, A = domain.n_states, domain.n_actions
     rule = Strategy("pi-reuse", kernels.EGREEDY, eps0=0.0 if eps is None else eps)
     parts = []
     for a in _chunked(n, chunk, "pi-reuse runs"):
         b = min(a + chunk, n)
-        parts.append(learn(goal_states[a:b], seeds[a:b], rule, q, readings, domain,
-                           library=policies, past_index=past_index[a:b], psi=reuse.psi,
-                           nu=reuse.nu, eps_from_psi=eps is None,
-                           Q0=None if Q0 is None else Q0[a:b], n_threads=n_threads))
+        Q = np.zeros((b - a, S, A)) if Q0 is None else np.array(Q0[a:b], dtype=np.float64)
+        parts.append(_learn(goal_states[a:b], seeds[a:b], rule, q, readings, domain, library,
+                            past_index[a:b], reuse.psi, reuse.nu, eps is None, Q, n_threads))
     if len(parts) == 1:
         return parts[0]
     return LearningResult(*(np.concatenate([getattr(r, k) for r in parts])
@@ -207,9 +219,11 @@ def pi_reuse(past_policy, task: Task | str, reuse: ReuseParams = ReuseParams(),
             Q0 = np.broadcast_to(Q0, (runs, S, A))
         elif Q0.shape != (runs, S, A):
             raise PrlibError(f"Q0: expected shape ({S}, {A}) or (runs={runs}, {S}, {A}), got {Q0.shape}")
-    res = reuse_runs(past[None, :], np.zeros(runs, np.int64), np.full(runs, t.state),
-                     run_seeds(seed, runs), q, reuse, readings, t.domain, Q0=Q0, eps=eps,
-                     n_threads=n_threads)
+    if eps is not None:
+        eps = check_float("eps", eps, 0.0, 1.0)
+    goals = np.full(runs, check_goals([t.state], t.domain, start_states(readings, t.domain))[0])
+    res = _reuse_runs(past[None, :], np.zeros(runs, np.int64), goals, run_seeds(seed, runs), q, reuse,
+                      readings, t.domain, Q0, eps, n_threads)
     res.params = {"algorithm": "pi_reuse", "task": list(t.goal), **asdict(reuse), "eps": eps,
                   "runs": runs, "seed": seed, "Q0": Q0 is not None, **asdict(q), **asdict(readings)}
     return res
@@ -294,14 +308,6 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
                          f"got {libraries.shape}")
     if lib_sizes.shape != (runs,) or lib_sizes.min() < 0 or lib_sizes.max() > libraries.shape[1]:
         raise PrlibError(f"lib_sizes: expected {runs} sizes in [0, {libraries.shape[1]}]")
-    Q = np.zeros((runs, S, A))
-    gains = np.zeros((runs, K))
-    steps = np.zeros((runs, K), dtype=np.int32)
-    chosen = np.zeros((runs, K), dtype=np.int32)
-    W = np.zeros((runs, n1))
-    U = np.zeros((runs, n1))
-    W_trace = np.zeros((runs, K if trace else 0, n1))
-    P_trace = np.zeros((runs, K if trace else 0, n1))
     if rule is None:
         choice = kernels.EQ4_CHOICES.index(readings.eq4)
     else:
@@ -310,6 +316,25 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
         if rule == "fixed" and (rule_c != int(rule_c) or rule_c > lib_sizes.min()):
             raise PrlibError(f"rule_c: the policy 'fixed' reuses, an integer in [0, {lib_sizes.min()}], "
                              f"got {rule_c}")
+    return _prq(goals, seeds, libraries, lib_sizes, q, reuse, prq_params, readings, d, trace, n_threads,
+                choice, rule_c)
+
+
+def _prq(goals, seeds, libraries, lib_sizes, q, reuse, prq_params, readings, d, trace, n_threads,
+         choice, rule_c) -> LearningResult:
+    """:func:`prq` on checked values: ``choice`` the kernels' code of the rule (Eq. 4's under
+    the ``eq4`` reading, or one of :data:`prlib.kernels.CHOICE_RULES`) with its ``rule_c``."""
+    runs = seeds.shape[0]
+    S, A, K = d.n_states, d.n_actions, q.episodes
+    n1 = libraries.shape[1] + 1
+    Q = np.zeros((runs, S, A))
+    gains = np.zeros((runs, K))
+    steps = np.zeros((runs, K), dtype=np.int32)
+    chosen = np.zeros((runs, K), dtype=np.int32)
+    W = np.zeros((runs, n1))
+    U = np.zeros((runs, n1))
+    W_trace = np.zeros((runs, K if trace else 0, n1))
+    P_trace = np.zeros((runs, K if trace else 0, n1))
     w_window = readings.w_window if readings.w_omega == "greedy" else 0
     runs_ = kernels.PRQRuns(per_run(seeds, np.uint64), per_run(goals, np.int64),
                             per_run(libraries, np.int8), per_run(lib_sizes, np.int64),
@@ -354,9 +379,10 @@ def prq_learning(task: Task | str, library, runs: int = 10, seed: int = 0,
     runs = check_int("runs", runs, 1)
     check_run_memory(runs, q.episodes, t.domain, per_episode=16 + (16 * (len(pol) + 1) if trace else 0),
                      per_run=pol.nbytes)
-    res = prq(np.full(runs, t.state), run_seeds(seed, runs),
-              np.broadcast_to(pol, (runs,) + pol.shape), np.full(runs, len(pol)), q, reuse,
-              prq_params, readings, t.domain, trace=trace, n_threads=n_threads)
+    goals = np.full(runs, check_goals([t.state], t.domain, start_states(readings, t.domain))[0])
+    res = _prq(goals, run_seeds(seed, runs), np.broadcast_to(pol, (runs,) + pol.shape),
+               np.full(runs, len(pol), np.int64), q, reuse, prq_params, readings, t.domain, trace,
+               n_threads, kernels.EQ4_CHOICES.index(readings.eq4), 0.0)
     res.params = {"algorithm": "prq_learning", "task": list(t.goal), "library_size": len(pol),
                   **asdict(prq_params), **asdict(reuse), "runs": runs, "seed": seed,
                   **asdict(q), **asdict(readings)}
