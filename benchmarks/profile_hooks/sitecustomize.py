@@ -12,7 +12,8 @@ experiment being computed around them:
 * ``judging``    the claims modules' functions (statistics and verdicts);
 * ``plotting``   the plots modules' functions and matplotlib drawing a figure;
 * ``experiment`` an experiment's own Python around the above (prlib's experiments);
-* ``notebook``   in ``make reproduce``'s process: each notebook's execution (per notebook).
+* ``notebook``   in ``make reproduce``'s process: each notebook's execution (per notebook,
+  timed around ``papermill.execute_notebook``).
 
 Nothing here changes what runs: the timers wrap functions and return their results.
 """
@@ -145,22 +146,25 @@ def _patch(name, module):
         _wrap_module_functions(module, "plotting")
     elif name == "matplotlib.backend_bases":
         module.FigureCanvasBase.print_figure = _timed("plotting", module.FigureCanvasBase.print_figure)
-    elif parts[-1] == "reproduce" and parts[0] == "prlib" and hasattr(module, "_execute"):
-        execute = module._execute
+    elif name == "papermill":
+        # Each notebook's execution, timed where make reproduce calls papermill: reproduce
+        # itself runs as __main__ (python -m), which no import hook sees.
+        execute = module.execute_notebook
 
-        def _execute(nb, *args, **kwargs):
+        def execute_notebook(input_path, *args, **kwargs):
+            label = os.path.basename(str(input_path))
             t0 = time.time()
-            with _Timer("notebook", nb.name):
+            with _Timer("notebook", label):
                 try:
-                    return execute(nb, *args, **kwargs)
+                    return execute(input_path, *args, **kwargs)
                 finally:
                     with _lock:
-                        _windows.append([nb.name, t0, time.time()])
+                        _windows.append([label, t0, time.time()])
 
-        module._execute = _execute
+        module.execute_notebook = execute_notebook
 
 
-_WATCH = ("numba.core.caching", "prlib.", "matplotlib.backend_bases")
+_WATCH = ("numba.core.caching", "prlib.", "matplotlib.backend_bases", "papermill")
 
 
 class _Finder(importlib.abc.MetaPathFinder):
