@@ -106,11 +106,15 @@ def _machine_free(path: Path, source: Path, target: Path) -> None:
     nbformat.write(nb, path)
 
 
-#: Notebooks run in two lanes at once, each in order: a lane's notebooks read only
+#: Notebooks run two at once, each lane in order: a lane's notebooks read only
 #: experiments of their own lane (notebook 03 reads 01's, 05 and 07 read 04's), so no
 #: experiment is computed twice, and one lane's start-up and plotting overlap the other's
 #: kernels.  Results do not depend on it: every run has its own stream.
 LANES = (("01", "02", "03", "06"), ("04", "05", "07", "08"))
+#: A notebook that needs only these of its lane before it (the rest of the lane runs in
+#: order): 07 reads 04's experiments, not 05's, so once 04 is done it runs beside 05 on
+#: the lane that has finished its own notebooks, instead of after 05.
+NEEDS = {"07": ("04",)}
 #: Notebooks beyond ``make reproduce``'s budget: run only when named (``--only 08``, ``make
 #: beyond-structure``); their executed copies, figures and claims are committed and merged.
 OWN_TARGET = ("08",)
@@ -132,7 +136,7 @@ def _execute(nb: Path, target: Path, params: dict, label: str, figs) -> float:
         pm.execute_notebook(str(nb), str(tmp), parameters=params, kernel_name="python3",
                             cwd=str(ROOT), progress_bar=False, log_output=False)
         _machine_free(tmp, nb, target)
-        os.replace(tmp, target)  # the executed notebook replaces the old one whole
+        os.replace(tmp, target)  # atomic: the target is never a half-written notebook
     finally:
         tmp.unlink(missing_ok=True)
     dt = time.perf_counter() - t0
@@ -140,14 +144,66 @@ def _execute(nb: Path, target: Path, params: dict, label: str, figs) -> float:
     return dt
 
 
-def _lane(nbs: list, nb_out: Path, params: dict, label: str, figs) -> dict:
-    return {nb.stem: round(_execute(nb, nb_out / nb.name, params, label, figs), 2) for nb in nbs}
+def _lanes(chosen: list) -> list:
+    """The chosen notebooks by lane (:data:`LANES`), a notebook of no lane at the end of the first."""
+    lanes = [[nb for nb in chosen if nb.name[:2] in lane] for lane in LANES]
+    lanes[0] += [nb for nb in chosen if not any(nb.name[:2] in lane for lane in LANES)]
+    return [lane for lane in lanes if lane]
+
+
+def _schedule(chosen: list, run_one) -> dict:
+    """``run_one(nb)`` for every chosen notebook, on one thread per lane: a notebook starts
+    once the one before it in its lane is done (or those :data:`NEEDS` names), the first
+    ready one taken in the lanes' interleaved order; their seconds by notebook stem."""
+    import threading
+
+    lanes = _lanes(chosen)
+    needs = {}
+    for lane in lanes:
+        for before, nb in zip([None] + lane, lane):
+            keys = NEEDS.get(nb.name[:2], (before.name[:2],) if before else ())
+            needs[nb] = [k for k in keys if any(c.name[:2] == k for c in chosen)]
+    order = [lane[i] for i in range(max(map(len, lanes))) for lane in lanes if i < len(lane)]
+    done, started, seconds, failed = set(), set(), {}, []
+    cond = threading.Condition()
+
+    def worker():
+        while True:
+            with cond:
+                while True:
+                    left = [nb for nb in order if nb not in started]
+                    if failed or not left:
+                        return
+                    ready = [nb for nb in left if all(k in done for k in needs[nb])]
+                    if ready:
+                        nb = ready[0]
+                        started.add(nb)
+                        break
+                    cond.wait()
+            try:
+                dt = run_one(nb)
+            except BaseException as exc:  # stop the others at their next notebook, re-raised below
+                with cond:
+                    failed.append(exc)
+                    cond.notify_all()
+                return
+            with cond:
+                done.add(nb.name[:2])
+                seconds[nb.stem] = round(dt, 2)
+                cond.notify_all()
+
+    workers = [threading.Thread(target=worker, name=f"reproduce-{i}") for i in range(len(lanes))]
+    for t in workers:
+        t.start()
+    for t in workers:
+        t.join()
+    if failed:
+        raise failed[0]
+    return seconds
 
 
 def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     """Execute the notebooks under ``cfg`` (in :data:`LANES`); returns the merged claims."""
-    from concurrent.futures import ThreadPoolExecutor
-
     paper = cfg == config.PAPER
     base = out if out is not None else (None if paper else BUILD / run_name(cfg))
     figs = output_for(cfg, FIGURES if base is None else base / "figures")  # the checkout's, from any folder
@@ -163,13 +219,8 @@ def run(cfg, out: Path | None = None, only=None, label: str = "") -> list[dict]:
     if not chosen:
         raise config.ConfigError(f"--only: no notebook starts with {' or '.join(only)}; the notebooks are "
                                  + ", ".join(nb.name[:2] for nb in notebooks()))
-    lanes = [[nb for nb in chosen if nb.name[:2] in lane] for lane in LANES]
-    lanes[0] += [nb for nb in chosen if not any(nb.name[:2] in lane for lane in LANES)]
-    lanes = [lane for lane in lanes if lane]
-    t_all = time.perf_counter()
-    with ThreadPoolExecutor(max_workers=len(lanes)) as pool:  # each notebook is its own kernel process
-        done = [pool.submit(_lane, lane, nb_out, params, label, figs) for lane in lanes]
-        timings = {k: v for f in done for k, v in f.result().items()}
+    t_all = time.perf_counter()  # each notebook is its own kernel process
+    timings = _schedule(chosen, lambda nb: _execute(nb, nb_out / nb.name, params, label, figs))
     timings = {nb.stem: timings[nb.stem] for nb in chosen}
     timings["total"] = round(time.perf_counter() - t_all, 2)
     records = merge(figs)
