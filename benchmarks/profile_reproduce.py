@@ -89,8 +89,9 @@ def collect(out: Path) -> dict:
     kernels = [p for p in procs if p is not main and "ipykernel" in " ".join(p["argv"])]
     per_nb = {w[0]: {"wall": w[2] - w[1], "kernel": 0.0, "cpu": 0.0, **dict.fromkeys(CATEGORIES, 0.0)}
               for w in windows}
-    for k in kernels:  # a kernel belongs to the notebook whose execution started last before it
-        nb = max((w for w in windows if w[1] <= k["start"] <= w[2]), key=lambda w: w[1])[0]
+    for k in kernels:  # a kernel belongs to the notebook whose execution holds it and ends first after it
+        holding = [w for w in windows if w[1] <= k["start"] <= w[2]]
+        nb = min(holding, key=lambda w: abs(w[2] - k["end"]))[0]
         row = per_nb[nb]
         row["kernel"] += k["end"] - k["start"]
         row["cpu"] += k["cpu"]
@@ -138,6 +139,24 @@ def report(name: str, wall: float, cpu: float, data: dict, rate: float) -> list[
     return lines + [""]
 
 
+#: What keeps the engine's step as cheap as the C loop's (prlib/kernels.py says why at each place).
+ENGINE_NOTES = [
+    "What the step costs, and what it does not (prlib/kernels.py):",
+    "",
+    "* the helpers and the episode loop are compiled without reference counting "
+    "(numba's `_nrt=False`): an inlined helper taking Q would otherwise increment and decrement "
+    "Q's count, two atomic operations, on every step;",
+    "* Q's rows and columns and the wall's cells are indexed unsigned, so no index is tested for "
+    "Python's negative from-the-end rule on every access;",
+    "* every helper is compiled once, for one set of types (`N_ACTIONS` an int64, not a literal), "
+    "and inlined by LLVM; each driver (`learn_runs`, `prq_runs`) has one specialization, cached "
+    "on disk (`cache=True`) for every later process and notebook;",
+    "* the results are the same bits as before each of these changes: no fastmath, the same "
+    "random stream and the same tie-breaks (`make reproduce` leaves figures/ and notebooks/ as "
+    "committed; `NUMBA_CPU_NAME=generic` gives the same arrays).",
+]
+
+
 def machine() -> dict:
     """The CPU model (``lscpu``'s model name), the CPU count and the load average now."""
     try:
@@ -168,7 +187,7 @@ def write_doc(path: Path, head: dict, rate: float, c_ratio: float, bench: list[s
               "## The engine", "",
               f"Epsilon-greedy Q-learning on the office map, one thread: {rate:.2f} M steps/s, "
               f"{c_ratio:.2f} x the same episodes in C (`benchmarks/reference.c`, `gcc -O2`) timed in the "
-              "same run. `make bench`'s output:", "", "```", *bench, "```", "",
+              "same run. `make bench`'s output:", "", "```", *bench, "```", "", *ENGINE_NOTES, "",
               "## `make reproduce`, fresh and warm", "",
               "*fresh*: a new clone, no numba cache and no result cache, so every kernel it uses is "
               "compiled (the `compile: ...` rows are the compile time of each kernel on a fresh machine); "
