@@ -34,6 +34,7 @@ _lock = threading.Lock()
 _totals = {}       # (category, experiment label) -> seconds, exclusive
 _functions = {}    # (category, function name) -> [seconds, calls], compile and cache load
 _windows = []      # [label, start, end]: notebooks executed by this process
+_pooled = [0.0]    # compile and cache-load seconds on the engine's pool threads, so far
 
 
 def _stack():
@@ -59,15 +60,21 @@ class _Timer:
 
     def __enter__(self):
         self.t0 = time.perf_counter()
+        self.pooled0 = _pooled[0]
         _stack().append(self.frame)
 
     def __exit__(self, *exc):
         dt = time.perf_counter() - self.t0
         stack = _stack()
         stack.pop()
+        cat = self.frame[0]
         if stack:
             stack[-1][2] += dt
-        cat = self.frame[0]
+        elif cat in ("compile", "cache load") and threading.current_thread() is not threading.main_thread():
+            with _lock:
+                _pooled[0] += dt  # a kernel compiled by a pool thread, which the engine frame waited for
+        if cat == "engine":
+            self.frame[2] += _pooled[0] - self.pooled0  # counted as compile, not as engine
         with _lock:
             key = (cat, self.frame[1] if cat == "experiment" else _label())
             _totals[key] = _totals.get(key, 0.0) + dt - self.frame[2]
