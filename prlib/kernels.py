@@ -388,20 +388,15 @@ def _move(wall, x, y, a, wall_rule, st):
 
 
 # ---------------------------------------------------------------- an episode (Table 1)
-@njit(nogil=True, error_model="numpy", _nrt=False)
-def _episode(world, learning, act, Q, goal, past, st):
-    """One Q-learning episode, the inner loop of Table 1, acting as ``act`` says
-    (:class:`Acting`; ``past`` is read only where psi > 0, else it may be empty).
+@_inline
+def _steps(world, learning, act, Q, goal, past, st, s, x, y, rule, wall_rule):
+    """The steps of :func:`_episode` from state s at (x, y), the inner loop of Table 1, acting
+    with ``rule`` (``act``'s, :func:`_select`) and moving under ``wall_rule`` (the world's).
     At the h-th step (h = 1 .. H, as notebook 02 counts) psi_h = psi nu**(h-1).
-    Q is updated in place after every step (alpha = 0: no learning).  Returns (state, discounted gain (Eq. 1), steps taken)."""
+    Q is updated in place after every step (alpha = 0: no learning)."""
     wall = world.wall
     ncols = wall.shape[1]
     alpha, gamma = learning.alpha, learning.gamma
-    st, s = _start(world.starts, goal, st)
-    st, u = uniform(st)
-    st, v = uniform(st)
-    x = in_cell(s % ncols, u)
-    y = in_cell(s // ncols, v)
     psi_h = act.psi
     for h in range(learning.H):
         follow_past = False
@@ -412,8 +407,8 @@ def _episode(world, learning, act, Q, goal, past, st):
             a = past[_index(s)]
         else:
             e = 1.0 - psi_h if act.eps_from_psi else act.eps
-            st, a = _select(Q, s, act.rule, e, act.tau, st)
-        st, x, y = _move(wall, x, y, a, world.wall_rule, st)
+            st, a = _select(Q, s, rule, e, act.tau, st)
+        st, x, y = _move(wall, x, y, a, wall_rule, st)
         s2 = int(y) * ncols + int(x)
         i, j, i2 = _index(s), _index(a), _index(s2)  # Q's rows s, s2 and column a
         if s2 == goal:
@@ -426,6 +421,34 @@ def _episode(world, learning, act, Q, goal, past, st):
         s = s2
         psi_h *= act.nu
     return st, 0.0, learning.H
+
+
+# The rule and the dynamics of most episodes (epsilon-greedy: Sec. 6's baselines and every
+# pi-reuse episode; the default readings' walls and noise), as int64 constants: see _episode.
+_EGREEDY, _PATH_XY = np.int64(EGREEDY), np.int64(PATH + XY)
+
+
+@njit(nogil=True, error_model="numpy", _nrt=False)
+def _episode(world, learning, act, Q, goal, past, st):
+    """One Q-learning episode (Table 1), acting as ``act`` says (:class:`Acting`; ``past`` is
+    read only where psi > 0, else it may be empty): a start (:func:`_start`, a uniform
+    position in the cell), then :func:`_steps`.  Returns (state, discounted gain (Eq. 1),
+    steps taken).
+
+    Epsilon-greedy under the default dynamics calls :func:`_steps` with that rule and wall
+    rule as constants: LLVM inlines it there as a loop of its own without the other rules'
+    branches and the registers they hold (a step some 7 % shorter); every other episode
+    takes the same loop with the rule and the wall rule read at run time.  One loop in the
+    source, the same operations in the same order in both, so the same results."""
+    ncols = world.wall.shape[1]
+    st, s = _start(world.starts, goal, st)
+    st, u = uniform(st)
+    st, v = uniform(st)
+    x = in_cell(s % ncols, u)
+    y = in_cell(s // ncols, v)
+    if act.rule == EGREEDY and world.wall_rule == PATH + XY:
+        return _steps(world, learning, act, Q, goal, past, st, s, x, y, _EGREEDY, _PATH_XY)
+    return _steps(world, learning, act, Q, goal, past, st, s, x, y, act.rule, world.wall_rule)
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
