@@ -148,6 +148,8 @@ ENGINE_NOTES = [
     "Q's count, two atomic operations, on every step;",
     "* Q's rows and columns and the wall's cells are indexed unsigned, so no index is tested for "
     "Python's negative from-the-end rule on every access;",
+    "* epsilon-greedy under the default walls and noise gets its own compiled copy of the one "
+    "step loop (`_steps` inlined with that rule as a constant), without the other rules' branches;",
     "* every helper is compiled once, for one set of types (`N_ACTIONS` an int64, not a literal), "
     "and inlined by LLVM; each driver (`learn_runs`, `prq_runs`) has one specialization, cached "
     "on disk (`cache=True`) for every later process and notebook;",
