@@ -18,6 +18,7 @@ so the results do not depend on how the runs are split into blocks or threads
 Compilation: the helpers are marked ``forceinline``, inlined by LLVM, which
 compiles in a fraction of the time of numba's IR-level inlining and runs as
 fast; :func:`_episode` is one function shared by both drivers, compiled once.
+The helpers and :func:`_episode` carry no reference counting (see ``_inline``).
 Every argument reaches the kernels with one type (the tuples fix them), so
 each function has one specialization.
 
@@ -61,7 +62,10 @@ EQ4_CHOICES = ("sample", "argmax")
 UCB1, THOMPSON, EPS_DECAY, FIXED = 2, 3, 4, 5
 CHOICE_RULES = EQ4_CHOICES + ("ucb1", "thompson", "eps-decay", "fixed")
 
-N_ACTIONS = 4  # N, E, S, W: a compile-time constant, so the action loops unroll
+# N, E, S, W.  A constant of the module, so once LLVM has inlined the helpers the action
+# loops unroll; an int64 rather than a Python int, which numba would type as the literal 4
+# and compile every helper it is passed to once more for.
+N_ACTIONS = np.int64(4)
 NOISE = 0.2  # U(-0.2, 0.2) added to a move's end (Sec. 6; where: the noise reading)
 DX = np.array([0.0, 1.0, 0.0, -1.0])  # N, E, S, W
 DY = np.array([-1.0, 0.0, 1.0, 0.0])
@@ -72,7 +76,13 @@ _M2 = np.uint64(0x94D049BB133111EB)
 _S30, _S27, _S31, _S11 = np.uint64(30), np.uint64(27), np.uint64(31), np.uint64(11)
 _TO_UNIT = 1.0 / 9007199254740992.0  # 2**-53
 
-_inline = njit(forceinline=True, error_model="numpy")  # a helper, inlined by LLVM
+# The helpers and the episode loop neither allocate nor keep an array: they are compiled
+# without reference counting (numba's ``_nrt=False``).  Under reference counting every
+# inlined helper taking Q or the walls increfs and decrefs it on each call, an atomic pair
+# per step that numba's pruning of such pairs misses behind the branches of an action's
+# choice (its search stops after 15 blocks); the callers (the drivers, the Python
+# interface) hold the arrays for the whole call.
+_inline = njit(forceinline=True, error_model="numpy", _nrt=False)  # a helper, inlined by LLVM
 
 
 # ---------------------------------------------------------------- the kernels' parameters
@@ -179,21 +189,30 @@ def randint(st, n):
 # a row view would be a new array, reference-counted, in every step.
 
 @_inline
+def _index(i):
+    """A row, column or cell index, never negative, as numba's unsigned type: numba reads a
+    negative signed index from the end (Python's rule), a test and an add on every access
+    of the hot loop, which an unsigned index skips."""
+    return np.uint64(i)
+
+
+@_inline
 def arg_max(X, i, n, st):
     """arg max_j X[i, j] over j < n, ties broken uniformly at random (one draw, only on a tie)."""
-    best = X[i, 0]
-    n_best = 1
+    row = _index(i)
+    best = X[row, 0]
+    n_best = np.int64(1)  # typed int64 from the start: a literal 1 compiles randint once more
     for j in range(1, n):
-        if X[i, j] > best:
-            best = X[i, j]
+        if X[row, j] > best:
+            best = X[row, j]
             n_best = 1
-        elif X[i, j] == best:
+        elif X[row, j] == best:
             n_best += 1
     pick = 0
     if n_best > 1:
         st, pick = randint(st, n_best)
     for j in range(n):
-        if X[i, j] == best:
+        if X[row, j] == best:
             if pick == 0:
                 return st, j
             pick -= 1
@@ -217,12 +236,13 @@ def softmax(X, i, n, tau):
     - m)), and P_j = _weight(tau, X[i, j] - m) / Z.  A larger tau is greedier.  (The
     weights are recomputed where used: stored in an array, they would cost the hot loop
     a memory write that may alias Q.)"""
-    best = X[i, 0]
+    row = _index(i)
+    best = X[row, 0]
     for j in range(1, n):
-        best = max(best, X[i, j])
+        best = max(best, X[row, j])
     total = 0.0
     for j in range(n):
-        total += _weight(tau, X[i, j] - best)
+        total += _weight(tau, X[row, j] - best)
     return best, total
 
 
@@ -241,8 +261,9 @@ def boltzmann_action(Q, s, tau, st):
     best, total = softmax(Q, s, N_ACTIONS, tau)
     st, u = uniform(st)
     u *= total
+    row = _index(s)
     for a in range(N_ACTIONS - 1):
-        u -= _weight(tau, Q[s, a] - best)
+        u -= _weight(tau, Q[row, a] - best)
         if u < 0.0:
             return st, a
     return st, N_ACTIONS - 1
@@ -313,7 +334,7 @@ def _blocked(wall, x, y, nx, ny, path):
     if nx < 0.0 or ny < 0.0:
         return True
     cx, cy = int(nx), int(ny)
-    if cy >= wall.shape[0] or cx >= wall.shape[1] or wall[cy, cx]:
+    if cy >= wall.shape[0] or cx >= wall.shape[1] or wall[_index(cy), _index(cx)]:
         return True
     sx, sy = int(x), int(y)
     if path and abs(cx - sx) + abs(cy - sy) > 1:
@@ -367,20 +388,15 @@ def _move(wall, x, y, a, wall_rule, st):
 
 
 # ---------------------------------------------------------------- an episode (Table 1)
-@njit(nogil=True, error_model="numpy")
-def _episode(world, learning, act, Q, goal, past, st):
-    """One Q-learning episode, the inner loop of Table 1, acting as ``act`` says
-    (:class:`Acting`; ``past`` is read only where psi > 0, else it may be empty).
+@_inline
+def _steps(world, learning, act, Q, goal, past, st, s, x, y, rule, wall_rule):
+    """The steps of :func:`_episode` from state s at (x, y), the inner loop of Table 1, acting
+    with ``rule`` (``act``'s, :func:`_select`) and moving under ``wall_rule`` (the world's).
     At the h-th step (h = 1 .. H, as notebook 02 counts) psi_h = psi nu**(h-1).
-    Q is updated in place after every step (alpha = 0: no learning).  Returns (state, discounted gain (Eq. 1), steps taken)."""
+    Q is updated in place after every step (alpha = 0: no learning)."""
     wall = world.wall
     ncols = wall.shape[1]
     alpha, gamma = learning.alpha, learning.gamma
-    st, s = _start(world.starts, goal, st)
-    st, u = uniform(st)
-    st, v = uniform(st)
-    x = in_cell(s % ncols, u)
-    y = in_cell(s // ncols, v)
     psi_h = act.psi
     for h in range(learning.H):
         follow_past = False
@@ -388,22 +404,51 @@ def _episode(world, learning, act, Q, goal, past, st):
             st, u = uniform(st)
             follow_past = u < psi_h
         if follow_past:
-            a = past[s]
+            a = past[_index(s)]
         else:
             e = 1.0 - psi_h if act.eps_from_psi else act.eps
-            st, a = _select(Q, s, act.rule, e, act.tau, st)
-        st, x, y = _move(wall, x, y, a, world.wall_rule, st)
+            st, a = _select(Q, s, rule, e, act.tau, st)
+        st, x, y = _move(wall, x, y, a, wall_rule, st)
         s2 = int(y) * ncols + int(x)
+        i, j, i2 = _index(s), _index(a), _index(s2)  # Q's rows s, s2 and column a
         if s2 == goal:
-            Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * 1.0
+            Q[i, j] = (1.0 - alpha) * Q[i, j] + alpha * 1.0
             return st, gamma ** (h + learning.gain_shift), h + 1
-        best = Q[s2, 0]
+        best = Q[i2, 0]
         for b in range(1, N_ACTIONS):
-            best = max(best, Q[s2, b])
-        Q[s, a] = (1.0 - alpha) * Q[s, a] + alpha * gamma * best
+            best = max(best, Q[i2, b])
+        Q[i, j] = (1.0 - alpha) * Q[i, j] + alpha * gamma * best
         s = s2
         psi_h *= act.nu
     return st, 0.0, learning.H
+
+
+# The rule and the dynamics of most episodes (epsilon-greedy: Sec. 6's baselines and every
+# pi-reuse episode; the default readings' walls and noise), as int64 constants: see _episode.
+_EGREEDY, _PATH_XY = np.int64(EGREEDY), np.int64(PATH + XY)
+
+
+@njit(nogil=True, error_model="numpy", _nrt=False)
+def _episode(world, learning, act, Q, goal, past, st):
+    """One Q-learning episode (Table 1), acting as ``act`` says (:class:`Acting`; ``past`` is
+    read only where psi > 0, else it may be empty): a start (:func:`_start`, a uniform
+    position in the cell), then :func:`_steps`.  Returns (state, discounted gain (Eq. 1),
+    steps taken).
+
+    Epsilon-greedy under the default dynamics calls :func:`_steps` with that rule and wall
+    rule as constants: LLVM inlines it there as a loop of its own without the other rules'
+    branches and the registers they hold (a step some 7 % shorter); every other episode
+    takes the same loop with the rule and the wall rule read at run time.  One loop in the
+    source, the same operations in the same order in both, so the same results."""
+    ncols = world.wall.shape[1]
+    st, s = _start(world.starts, goal, st)
+    st, u = uniform(st)
+    st, v = uniform(st)
+    x = in_cell(s % ncols, u)
+    y = in_cell(s // ncols, v)
+    if act.rule == EGREEDY and world.wall_rule == PATH + XY:
+        return _steps(world, learning, act, Q, goal, past, st, s, x, y, _EGREEDY, _PATH_XY)
+    return _steps(world, learning, act, Q, goal, past, st, s, x, y, act.rule, world.wall_rule)
 
 
 @njit(nogil=True, cache=True, error_model="numpy")
@@ -419,11 +464,12 @@ def learn_runs(runs, world, learning, act, schedule, library):
         p = runs.past_index[r]
         past = library[p] if p >= 0 else no_policy
         psi = act.psi if p >= 0 else 0.0
+        Q = runs.Q[r]  # one view per run, not one per episode
         for k in range(runs.gains.shape[1]):
             eps = min(act.eps + k * schedule.deps, 1.0)
             tau = act.tau + k * schedule.dtau
             k_act = Acting(act.rule, eps, tau, psi, act.nu, act.eps_from_psi)
-            st, g, n = _episode(world, learning, k_act, runs.Q[r], runs.goals[r], past, st)
+            st, g, n = _episode(world, learning, k_act, Q, runs.goals[r], past, st)
             runs.gains[r, k] = g
             runs.steps[r, k] = n
 
@@ -522,13 +568,14 @@ def prq_runs(runs, world, learning, prq, omega, reuse):
     for r in range(runs.seeds.shape[0]):
         st = runs.seeds[r]
         n = runs.lib_size[r] + 1
+        Q = runs.Q[r]
         for k in range(runs.gains.shape[1]):
             st, j = choose_policy(prq, W, U, r, n, k, P, st)
             if j == 0:
-                st, g, m = _episode(world, learning, omega, runs.Q[r], runs.goals[r], no_policy, st)
+                st, g, m = _episode(world, learning, omega, Q, runs.goals[r], no_policy, st)
             else:
-                st, g, m = _episode(world, learning, reuse, runs.Q[r], runs.goals[r],
-                                    runs.library[r, j - 1], st)
+                st, g, m = _episode(world, learning, reuse, Q, runs.goals[r], runs.library[r, j - 1],
+                                    st)
             if j == 0 and prq.w_window > 0 and U[r, 0] >= prq.w_window:
                 W[r, 0] += (g - W[r, 0]) / prq.w_window  # an exponential window of recent episodes
             else:
