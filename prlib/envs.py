@@ -51,7 +51,7 @@ of an episode that reaches the goal on its h-th action is ``gamma**(h-1)``, and
 0 if it does not: that is the paper's gain (Eq. 1) under the default ``gain``
 reading ``"h-1"``; under ``"h"`` (Table 1 counting from h = 1) the gain is
 ``gamma * G``.  :meth:`OfficeEnv.to_gain` applies the reading.  Only ``wall``
-and ``gain`` of :class:`prlib.paper.config.Readings` concern the environment.
+and ``gain`` of :class:`prlib.settings.Readings` concern the environment.
 """
 from __future__ import annotations
 
@@ -70,7 +70,7 @@ from gymnasium.error import ResetNeeded
 
 from . import kernels
 from .checks import PrlibError, check_choice, check_float, check_int, check_memory
-from .settings import QParams, Readings
+from .settings import QParams, Readings, as_section
 from .domain import ACTIONS, CORRIDOR, DOOR, ROOM, WALL, Domain, Task, as_task
 from .exploration import check_goals, dynamics, start_states
 
@@ -104,18 +104,7 @@ def _action(action) -> int:
 
 
 def _as_readings(readings) -> Readings:
-    if readings is None:
-        return Readings()
-    if isinstance(readings, Readings):
-        return readings
-    if isinstance(readings, Mapping):
-        try:
-            return Readings(**readings)
-        except TypeError as e:
-            raise PrlibError(f"readings: {e}; the fields are "
-                             f"{', '.join(Readings.__dataclass_fields__)}") from None
-    raise PrlibError(f"readings: expected a prlib.paper.config.Readings, a dict of its fields or None, "
-                     f"got {readings!r}")
+    return Readings() if readings is None else as_section("readings", readings, Readings)
 
 
 def _as_task(goal, domain: Domain | None) -> Task:
@@ -141,7 +130,7 @@ class OfficeEnv(gym.Env):
     goal : a cell ``(x, y)``, a task name (``"omega"``, ``"omega1"`` ... ``"omega5"``)
         or a :class:`prlib.domain.Task`.  Default ``"omega"``, the task of Sec. 6.
     horizon : actions before an episode is truncated (H, Sec. 6.3).
-    readings : a :class:`prlib.paper.config.Readings`, a dict of its fields, or None (the
+    readings : a :class:`prlib.settings.Readings`, a dict of its fields, or None (the
         default readings).  ``wall`` and ``noise`` set the dynamics, ``starts`` the starts;
         ``gain`` only :meth:`to_gain`.
     obs : ``"cell"`` (``Discrete(width * height)``) or ``"position"`` (``Box``).

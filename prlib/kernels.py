@@ -27,7 +27,7 @@ Conventions kept everywhere:
 * The gain of an episode that reaches the goal on its h-th action
   (h = 1 .. H) is ``gamma ** (h - 1 + gain_shift)``: ``gain_shift`` 0 is Eq. 1
   with its sum starting at h = 0 for the first action, 1 counts from h = 1 as
-  Table 1 does (:class:`prlib.paper.config.Readings`, ``gain``); an episode that does
+  Table 1 does (:class:`prlib.settings.Readings`, ``gain``); an episode that does
   not reach the goal gains 0.
 * ``wall_rule`` is the rule of a move: how a wall blocks it (:data:`PATH` or
   :data:`ENDPOINT`, the ``wall`` reading) plus where its noise goes (:data:`XY`,
@@ -48,7 +48,7 @@ from numba import njit
 RANDOM, GREEDY, EGREEDY, BOLTZMANN = 0, 1, 2, 3
 RULE_NAMES = ("random", "greedy", "egreedy", "boltzmann")
 
-# The readings the kernels honour (prlib.paper.config.Readings), as the ints they take.
+# The readings the kernels honour (prlib.settings.Readings), as the ints they take.
 PATH, ENDPOINT = 0, 1           # wall: the whole path of a move, or its end cell only
 WALL_RULES = ("path", "endpoint")
 GAIN_SHIFTS = ("h-1", "h")      # gain: gamma ** (h - 1 + shift)

@@ -2,7 +2,7 @@
 
 W_max is the largest W_i of the *library* policies in PRQ-Learning's table,
 never the new policy's own W_0 (else nothing is ever added for delta <= 1);
-W_Omega follows the ``w_omega`` reading (:class:`prlib.paper.config.Readings`):
+W_Omega follows the ``w_omega`` reading (:class:`prlib.settings.Readings`):
 Table 2's running mean W_0, or the gain of the learned policy followed
 greedily for ``w_eval_episodes`` more episodes without learning.  Eq. 6 is
 strict.  A task met with an empty library is learned with the ``first_task``
@@ -20,10 +20,13 @@ from . import streams
 from .checks import PrlibError, check_array, check_delta, check_int, check_seeds, show
 from .settings import ExplorationParams, PRQParams, QParams, Readings, ReuseParams, checked
 from .domain import MAPS, OFFICE, Domain, Task, as_task, check_domain, check_policies, load_map, same_map
-from .exploration import learn, strategy
+from .exploration import _learn, check_library, strategy
+from .kernels import CHOICE_RULES
 from .progress import progress
 from .results import Result, ResultFileError, delta_index, end_window, load_npz, run_seeds, save_npz
-from .reuse import check_policy, evaluate, prq
+from .reuse import _evaluate, _prq, check_fixed, check_policy, rule_code
+
+FIXED = CHOICE_RULES.index("fixed")  # the kernels' code of the rule that reuses one set policy
 
 
 def _goal_cell(goal, domain: Domain) -> tuple[int, int]:
@@ -185,13 +188,15 @@ def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, q: QParams =
         if eval_seeds is None:
             raise PrlibError("eval_seeds: the greedy reading of W_Omega needs one evaluation seed per sequence")
         eval_seeds = check_seeds("eval_seeds", eval_seeds, n)
+    choice, rule_c = rule_code(rule, rule_c, readings)
     return _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, exploration, eval_seeds,
-                 domain, n_threads, rule, rule_c)
+                 domain, n_threads, choice, rule_c)
 
 
 def _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, exploration, eval_seeds,
-          domain, n_threads, rule, rule_c) -> dict:
-    """:func:`plpr_step` on arguments already checked (goals n x 2, deltas and seeds arrays)."""
+          domain, n_threads, choice, rule_c) -> dict:
+    """:func:`plpr_step` on arguments already checked (goals n x 2, deltas and seeds arrays,
+    ``choice`` and ``rule_c`` from :func:`prlib.reuse.rule_code`)."""
     n = len(libraries)
     greedy = readings.w_omega == "greedy"
     states = goals[:, 1] * domain.width + goals[:, 0]
@@ -201,9 +206,12 @@ def _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, explo
            "W_running": np.zeros(n), "W_greedy": np.full(n, np.nan),
            "added": np.zeros(n, bool), "policy": np.zeros((n, S), np.int8), "omega_end": np.ones(n)}
     empty, reused = np.nonzero(sizes == 0)[0], np.nonzero(sizes > 0)[0]
+    A = domain.n_actions
+    # The values were checked by plpr_step or plpr_sequence: the inner entries run on them.
     if len(empty):
-        r = learn(states[empty], seeds[empty], strategy(readings.first_task, exploration), q,
-                  readings, domain, n_threads=n_threads)
+        r = _learn(states[empty], seeds[empty], strategy(readings.first_task, exploration), q, readings,
+                   domain, check_library(None, domain), np.full(len(empty), -1, np.int64), 0.0, 1.0,
+                   False, np.zeros((len(empty), S, A)), n_threads)
         out["gain"][empty] = r.W
         out["W_running"][empty] = r.W  # every episode followed the policy being learned
         out["policy"][empty] = r.policies(readings.policy_ties, seeds[empty])
@@ -212,8 +220,10 @@ def _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, explo
         libs = np.zeros((len(reused), m, S), np.int8)
         for j, i in enumerate(reused):
             libs[j, :sizes[i]] = libraries[i].policies
-        r = prq(states[reused], seeds[reused], libs, sizes[reused], q, reuse, prq_params,
-                readings, domain, n_threads=n_threads, rule=rule, rule_c=rule_c)
+        if choice == FIXED:
+            check_fixed(rule_c, sizes[reused])
+        r = _prq(states[reused], seeds[reused], libs, sizes[reused], q, reuse, prq_params, readings,
+                 domain, False, n_threads, choice, rule_c)
         W = r.extra["W_final"]  # index 0: Pi_Omega, 1..n: the library policies
         out["W_max"][reused] = [W[j, 1:1 + sizes[i]].max() for j, i in enumerate(reused)]
         out["gain"][reused] = r.W
@@ -222,8 +232,8 @@ def _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, explo
         out["omega_end"][reused] = (r.extra["chosen"][:, slice(*end_window(q.episodes))] == 0).mean(axis=1)
     if greedy:
         # exactly the int8 policy Eq. 6 would store (arg max of Q, ties by ``policy_ties``)
-        out["W_greedy"] = evaluate(out["policy"], states, eval_seeds, readings.w_eval_episodes,
-                                   q, readings, domain, n_threads).mean(axis=1)
+        out["W_greedy"] = _evaluate(out["policy"], states, eval_seeds, readings.w_eval_episodes,
+                                    q, readings, domain, n_threads).mean(axis=1)
     out["W_omega"] = (out["W_greedy"] if greedy else out["W_running"]).copy()
     out["added"][empty] = True  # no policy to compare with: always stored (Sec. 5.1)
     out["added"][reused] = plpr_update(out["W_max"][reused], out["W_omega"][reused], deltas[reused])
@@ -389,6 +399,7 @@ def plpr_sequence(goals, deltas, runs, seed: int = 0, domain: Domain = OFFICE, q
 
     learn_seeds = {(d, e): stream(f"delta-{deltas[d]:g}/execution-{e}") for d, e in seq}
     eval_seeds = {(d, e): stream(f"delta-{deltas[d]:g}/execution-{e}/evaluation") for d, e in seq}
+    choice, rule_c = rule_code(rule, rule_c, readings)
     libraries = [PolicyLibrary(domain) for _ in seq]
     out = {k: np.zeros((nd, ne, nt), dt) for k, dt in
            (("gain", float), ("W_max", float), ("W_omega", float), ("W_running", float),
@@ -399,7 +410,7 @@ def plpr_sequence(goals, deltas, runs, seed: int = 0, domain: Domain = OFFICE, q
         # checked once above: the goals, deltas and seeds of every step are the sequence's own
         res = _step(libraries, goals[[order[e, t] for _, e in seq]], delta_of,
                     np.array([learn_seeds[s][t] for s in seq]), q, reuse, prq_params, readings,
-                    exploration, np.array([eval_seeds[s][t] for s in seq]), domain, n_threads, rule, rule_c)
+                    exploration, np.array([eval_seeds[s][t] for s in seq]), domain, n_threads, choice, rule_c)
         for i, (d, e) in enumerate(seq):
             for k in ("gain", "W_max", "W_omega", "W_running", "W_greedy", "added", "policy", "omega_end"):
                 out[k][d, e, t] = res[k][i]

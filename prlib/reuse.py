@@ -106,6 +106,14 @@ def evaluate(policies, goals, seeds, episodes: int, q: QParams = QParams(),
         p = check_policies("policies", p, domain)
         if len(p) != n:
             raise PrlibError(f"policies: {len(p)} policies for {n} seeds; need one per run")
+    return _evaluate(p, goal_states, seeds, episodes, q, readings, domain, n_threads, chunk)
+
+
+def _evaluate(p, goal_states, seeds, episodes, q, readings, domain, n_threads, chunk=CHUNK) -> np.ndarray:
+    """:func:`evaluate` on checked values: ``p`` (n x S) int8 policies or (n x S x A)
+    action values, ``goal_states`` int64 and ``seeds`` uint64, one per run."""
+    n, S, A = len(seeds), domain.n_states, domain.n_actions
+    is_q = p.ndim == 3
     q0 = QParams(alpha=0.0, gamma=q.gamma, episodes=episodes, horizon=q.horizon)
     out = np.zeros((n, episodes))
     for a in _chunked(n, chunk, "evaluation runs"):
@@ -308,16 +316,28 @@ def prq(goals: np.ndarray, seeds: np.ndarray, libraries: np.ndarray, lib_sizes: 
                          f"got {libraries.shape}")
     if lib_sizes.shape != (runs,) or lib_sizes.min() < 0 or lib_sizes.max() > libraries.shape[1]:
         raise PrlibError(f"lib_sizes: expected {runs} sizes in [0, {libraries.shape[1]}]")
-    if rule is None:
-        choice = kernels.EQ4_CHOICES.index(readings.eq4)
-    else:
-        choice = kernels.CHOICE_RULES.index(check_choice("rule", rule, kernels.CHOICE_RULES))
-        rule_c = check_float("rule_c", rule_c, 0.0)
-        if rule == "fixed" and (rule_c != int(rule_c) or rule_c > lib_sizes.min()):
-            raise PrlibError(f"rule_c: the policy 'fixed' reuses, an integer in [0, {lib_sizes.min()}], "
-                             f"got {rule_c}")
+    choice, rule_c = rule_code(rule, rule_c, readings)
+    if rule == "fixed":
+        check_fixed(rule_c, lib_sizes)
     return _prq(goals, seeds, libraries, lib_sizes, q, reuse, prq_params, readings, d, trace, n_threads,
                 choice, rule_c)
+
+
+def rule_code(rule: str | None, rule_c: float, readings: Readings) -> tuple[int, float]:
+    """The kernels' code of the choice of a policy and its parameter, checked: Eq. 4's
+    under the ``eq4`` reading when ``rule`` is None, else one of
+    :data:`prlib.kernels.CHOICE_RULES` with ``rule_c`` >= 0."""
+    if rule is None:
+        return kernels.EQ4_CHOICES.index(readings.eq4), rule_c
+    choice = kernels.CHOICE_RULES.index(check_choice("rule", rule, kernels.CHOICE_RULES))
+    return choice, check_float("rule_c", rule_c, 0.0)
+
+
+def check_fixed(rule_c: float, lib_sizes: np.ndarray) -> None:
+    """The rule 'fixed' reuses policy ``rule_c``: an index every run's library has."""
+    if rule_c != int(rule_c) or rule_c > lib_sizes.min():
+        raise PrlibError(f"rule_c: the policy 'fixed' reuses, an integer in [0, {lib_sizes.min()}], "
+                         f"got {rule_c}")
 
 
 def _prq(goals, seeds, libraries, lib_sizes, q, reuse, prq_params, readings, d, trace, n_threads,

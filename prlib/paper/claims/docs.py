@@ -50,7 +50,7 @@ follows from the parts by one rule:
 | **partially reproduced** | some parts hold and some fail (the others may be inconclusive); the record names each. |
 | **not reproduced** | some part fails and none holds. |
 | **inconclusive** | no part fails, and some part is inconclusive at this number of runs. |
-| **reproduced under another reading** | not reproduced as above, but every part holds under another reading, whose kind the record names (`reading.kind`): *a reading of the model* (a `prlib.paper.config.Readings` field and its value, `reading.model`), or *a looser rule for the claim's words* (which words, which rule, `reading.words`). |
+| **reproduced under another reading** | not reproduced as above, but every part holds under another reading, whose kind the record names (`reading.kind`): *a reading of the model* (a `prlib.settings.Readings` field and its value, `reading.model`), or *a looser rule for the claim's words* (which words, which rule, `reading.words`). |
 | **premises not met** | a theorem whose premises do not hold in this domain, so the domain does not test it; the parts say which premise fails, by how much, and what happened to the conclusion anyway. |
 | **finding** | a result of ours beyond the paper (B…, R…): no verdict on the paper. |
 

@@ -22,7 +22,7 @@ value per run (or execution):
   holds or fails, no interval.
 
 A *reading* is either a choice the paper leaves open (a field of
-:class:`prlib.paper.config.Readings`, e.g. W_Omega as Table 2's running mean or as the
+:class:`prlib.settings.Readings`, e.g. W_Omega as Table 2's running mean or as the
 greedy gain) or a looser rule for the claim's own words (e.g. "like 1-greedy" as
 "no harm").  :func:`judge` gives the verdict from the parts under each reading.
 
@@ -353,7 +353,7 @@ def model_reading(label: str) -> dict | None:
 
 
 # ------------------------------------------------------------------ statistics
-#: The readings of a learning curve (:class:`prlib.paper.config.Readings`' ``curve``).
+#: The readings of a learning curve (:class:`prlib.settings.Readings`' ``curve``).
 CURVES = ("window", "running")
 
 

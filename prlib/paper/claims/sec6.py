@@ -37,7 +37,7 @@ def values(res, curve: str = "window") -> dict:
 
 def check(res, curve: str = "window") -> list[dict]:
     """C1-C4 from :func:`prlib.paper.experiments.sec6_baselines.fig2`'s result, its curves
-    read under ``curve`` (a reading of :class:`prlib.paper.config.Readings`)."""
+    read under ``curve`` (a reading of :class:`prlib.settings.Readings`)."""
     if res.gains.shape[1] < 2:
         raise ValueError("res: the verdicts need at least 2 runs per strategy")
     return records(values(res, curve))

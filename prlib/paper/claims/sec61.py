@@ -5,7 +5,7 @@ The evidence is :func:`prlib.paper.experiments.sec61_pi_reuse.sources`: the acti
 of ``measure_runs`` one-episode runs per step, measured in the kernel, beside
 the formula.  The rule was fixed from the paper's words (Sec. 6.1) before the
 measurement was run; it does not depend on any reading of
-:class:`prlib.paper.config.Readings` (the measurement never moves the robot).
+:class:`prlib.settings.Readings` (the measurement never moves the robot).
 """
 from __future__ import annotations
 

@@ -7,7 +7,7 @@ paper states it (nothing the paper does not say); ``statement``, the claim in on
 as the records show it; ``parts``, each part's name (``{δ}``-style names stand for one
 part per value), the words it tests, its test and what it reads; ``readings``, the other
 readings and looser rules it may be judged under, each ``of the model`` (a field of
-:class:`prlib.paper.config.Readings`) or ``of the claim's words``; ``rule``, the rule in
+:class:`prlib.settings.Readings`) or ``of the claim's words``; ``rule``, the rule in
 words, and ``constants``, its thresholds, margins and bands.  ``rule`` and ``constants``
 are what docs/rules.lock hashes (:func:`prlib.paper.claims.docs.rule_hash`); the section
 modules read their thresholds from here (:func:`constant`), and docs/claims.md is
