@@ -20,7 +20,7 @@ from . import streams
 from .checks import PrlibError, check_array, check_delta, check_int, check_seeds, show
 from .settings import ExplorationParams, PRQParams, QParams, Readings, ReuseParams, checked
 from .domain import MAPS, OFFICE, Domain, Task, as_task, check_domain, check_policies, load_map, same_map
-from .exploration import _learn, check_library, strategy
+from .exploration import _learn, check_library, check_run_memory, strategy
 from .kernels import CHOICE_RULES
 from .progress import progress
 from .results import Result, ResultFileError, delta_index, end_window, load_npz, run_seeds, save_npz
@@ -189,8 +189,18 @@ def plpr_step(libraries: list[PolicyLibrary], goals, deltas, seeds, q: QParams =
             raise PrlibError("eval_seeds: the greedy reading of W_Omega needs one evaluation seed per sequence")
         eval_seeds = check_seeds("eval_seeds", eval_seeds, n)
     choice, rule_c = rule_code(rule, rule_c, readings)
+    check_step_memory(n, q, readings, domain, max(len(lib) for lib in libraries))
     return _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, exploration, eval_seeds,
                  domain, n_threads, choice, rule_c)
+
+
+def check_step_memory(n: int, q: QParams, readings: Readings, domain: Domain, max_library: int) -> None:
+    """Refuse PLPR steps of ``n`` sequences whose arrays would not fit in memory: PRQ-Learning's
+    (a gain, a step count and a chosen policy per run and episode) with libraries of up to
+    ``max_library`` policies, and the greedy evaluation's of W_Omega."""
+    check_run_memory(n, q.episodes, domain, per_episode=16, per_run=max_library * domain.n_states)
+    if readings.w_omega == "greedy":
+        check_run_memory(n, readings.w_eval_episodes, domain)
 
 
 def _step(libraries, goals, deltas, seeds, q, reuse, prq_params, readings, exploration, eval_seeds,
@@ -400,6 +410,7 @@ def plpr_sequence(goals, deltas, runs, seed: int = 0, domain: Domain = OFFICE, q
     learn_seeds = {(d, e): stream(f"delta-{deltas[d]:g}/execution-{e}") for d, e in seq}
     eval_seeds = {(d, e): stream(f"delta-{deltas[d]:g}/execution-{e}/evaluation") for d, e in seq}
     choice, rule_c = rule_code(rule, rule_c, readings)
+    check_step_memory(len(seq), q, readings, domain, nt - 1)  # the last task reuses at most nt - 1
     libraries = [PolicyLibrary(domain) for _ in seq]
     out = {k: np.zeros((nd, ne, nt), dt) for k, dt in
            (("gain", float), ("W_max", float), ("W_omega", float), ("W_running", float),
