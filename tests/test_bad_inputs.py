@@ -32,6 +32,7 @@ from prlib.reuse import evaluate, mean_se, pi_reuse, pi_reuse_probabilities, prq
 from prlib.theory import (asymmetry, eta_exact_estimator, is_basis_library, min_moves, policy_gain,
                           replicate_pairs, reuse_distance, theorem2_level, transition_model, value_iteration)
 from prlib.transfer import gpi_learning, gpi_policy, policy_values, predicted_gain
+from strategies import maps
 
 #: A 3 x 2 map of six room cells: every valid run below is tiny.
 SMALL = Domain.from_text("rrr\nrrr", name="small")
@@ -450,17 +451,6 @@ junk = st.one_of(
                      np.array([np.nan]), np.zeros((2, 2, 2)), object()]),
     st.floats(allow_nan=True, allow_infinity=True), st.text(max_size=4), st.binary(max_size=4),
     st.lists(st.integers(-3, 10), max_size=4))
-
-
-@st.composite
-def maps(draw, max_side=7):
-    """A random map text with at least one free cell (as in test_dynamics_properties.py)."""
-    h = draw(st.integers(1, max_side))
-    w = draw(st.integers(1, max_side))
-    cells = draw(st.lists(st.sampled_from("-rcd"), min_size=h * w, max_size=h * w))
-    if all(c == "-" for c in cells):
-        cells[draw(st.integers(0, h * w - 1))] = draw(st.sampled_from("rcd"))
-    return "\n".join("".join(cells[y * w:(y + 1) * w]) for y in range(h))
 
 
 def _or_junk(valid):

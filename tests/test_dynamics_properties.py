@@ -13,21 +13,11 @@ from hypothesis import strategies as st
 from prlib import kernels
 from prlib.domain import MOVES, Domain  # MOVES: (dx, dy) of N, E, S, W, row 0 on top
 from prlib.exploration import acting
+from strategies import maps
 
 SETTINGS = settings(max_examples=80, deadline=None,  # numba compiles on the first call
                     suppress_health_check=[HealthCheck.too_slow])
 seeds = st.integers(min_value=0, max_value=2**64 - 1)
-
-
-@st.composite
-def maps(draw, max_side=7):
-    """A random map text with at least one free cell."""
-    h = draw(st.integers(1, max_side))
-    w = draw(st.integers(1, max_side))
-    cells = draw(st.lists(st.sampled_from("-rcd"), min_size=h * w, max_size=h * w))
-    if all(c == "-" for c in cells):
-        cells[draw(st.integers(0, h * w - 1))] = draw(st.sampled_from("rcd"))
-    return "\n".join("".join(cells[y * w:(y + 1) * w]) for y in range(h))
 
 
 def _rng(seed):

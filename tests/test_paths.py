@@ -19,15 +19,6 @@ LONG = {"deltas": [0.0, 0.125, 0.25, 0.375, 0.5, 0.625, 0.75, 0.875, 1.0],
 
 
 @pytest.fixture
-def elsewhere(tmp_path, monkeypatch):
-    """Stand in a folder outside the checkout, with no test redirect."""
-    monkeypatch.delenv("PRLIB_OUTPUT", raising=False)
-    monkeypatch.delenv("PRLIB_CACHE", raising=False)
-    monkeypatch.chdir(tmp_path)
-    yield tmp_path
-
-
-@pytest.fixture
 def no_redirect(monkeypatch):
     """In the checkout, without the tests' redirect."""
     monkeypatch.delenv("PRLIB_OUTPUT", raising=False)

@@ -23,12 +23,9 @@ from prlib.paper.plots import style  # noqa: E402
 
 
 @pytest.fixture
-def elsewhere(tmp_path, monkeypatch):
-    """Stand in a folder outside the checkout, with no test redirect."""
-    monkeypatch.delenv("PRLIB_OUTPUT", raising=False)
-    monkeypatch.delenv("PRLIB_CACHE", raising=False)
-    monkeypatch.chdir(tmp_path)
-    yield tmp_path
+def elsewhere(elsewhere):
+    """The checkout-free folder of conftest.py, with every figure closed afterwards."""
+    yield elsewhere
     plt.close("all")
 
 
