@@ -269,7 +269,7 @@ def report(m: dict) -> None:
     print(f"  engine / env.step, 1 thread     : {e1 / m['env']:8.1f} x  (the engine also learns)")
     if m["c"]:
         per_core = e1 / m["c"]
-        print(f"  engine / C per core, 1 thread   : {per_core:8.2f}  "
+        print(f"  engine / C per core, 1 thread   : {per_core:8.3f}  "
               f"(target >= {TARGET_C_RATIO}: {'met' if per_core >= TARGET_C_RATIO else 'NOT met'})")
         print(f"  engine / C per core, {t2} threads  : {e2 / t2 / m['c']:8.2f}  (engine {t2}-thread rate / {t2} / C)")
         print(f"  engine {t2} threads / 1 thread     : {e2 / e1:8.2f}")

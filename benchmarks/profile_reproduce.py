@@ -19,8 +19,9 @@ Budgets scale with the machine: the bars are 90 s (fresh) and 60 s (warm) times
 38.7 / (the engine's 1-thread M steps/s of the same run's ``make bench``).
 
 The report is also written to ``docs/performance.md`` (``--doc``), dated and naming the
-machine; when the load average at the start or the end exceeds half the CPU count the page
-says its numbers are provisional.  ``make profile`` on an idle machine replaces it whole.
+machine; when the load average before the first run exceeds half the CPU count (other
+jobs share the cores; the runs themselves keep both busy) the page says its numbers are
+provisional.  ``make profile`` on an idle machine replaces it whole.
 """
 from __future__ import annotations
 
@@ -172,7 +173,7 @@ def machine() -> dict:
 def write_doc(path: Path, head: dict, rate: float, c_ratio: float, bench: list[str],
               sections: list[str], status: str, tail: dict) -> None:
     """docs/performance.md: this run's report, dated, on its machine, provisional when loaded."""
-    loaded = max(head["load"], tail["load"]) > 0.5 * head["cpus"]
+    loaded = head["load"] > 0.5 * head["cpus"]  # the end's load is the runs' own
     lines = ["# Performance: where the time of `make reproduce` goes", "",
              "<!-- Written by `make profile` (benchmarks/profile_reproduce.py); edit the script, "
              "not this page. -->", ""]
