@@ -14,8 +14,8 @@ horizon: 100             # H, the most actions of an episode
 eps_step: 0.0005         # epsilon (probability of the greedy action) from 0, + this per episode
 tau_step: 5.0            # Boltzmann tau from 0, + this per episode
 # -- pi-reuse (Table 1, Sec. 6.1) and PRQ-Learning (Table 2, Sec. 6.1)
-psi: 1.0                 # psi: the past policy's probability at the first step (h = 1)
-nu: 0.95                 # upsilon: psi_h = psi * nu**(h-1) at the h-th step, h = 1..H
+psi: 1.0                 # psi: the past policy's probability at the first step, h of 1
+nu: 0.95                 # upsilon: psi_h is psi * nu**(h-1) at the h-th step, h from 1 to H
 tau0: 0.0                # tau of Eq. 4 at the start (P ∝ exp(tau W): larger is greedier)
 dtau: 0.05               # ... and its increment per episode
 # -- readings of the choices the paper leaves open (docs/readings.md)
@@ -66,7 +66,7 @@ z: 2.0                   # a violation of Definition 8 counts beyond z standard 
 # -- notebook 05, "Where the premises hold" (make premises; ours): C14, C15 on other settings
 premise_episodes: [2000, 10000]         # K in the office: the paper's, then 5x (50000: beyond the budget)
 premise_maps: [fourrooms]               # smaller maps: four-rooms (Sutton, Precup & Singh 1999), 104 cells
-premise_map_episodes: [2000, 10000]     # K on the smaller maps (K = 2000 may suffice there)
+premise_map_episodes: [2000, 10000]     # K on the smaller maps (K of 2000 may suffice there)
 # -- notebook 07 (beyond the paper: GPI on PLPR's libraries; all ours)
 gpi_deltas: [0.25, 1.0]  # the libraries of notebook 04 that are reused
 gpi_held_out: 20         # new tasks: room cells that are no goal of the 50
