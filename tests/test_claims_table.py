@@ -118,6 +118,14 @@ def test_the_terminal_list_fits_in_100_columns_and_names_each_claim_once():
     assert [line.split()[0] for line in lines if not line.startswith(" ")] == [r["id"] for r in paper]
 
 
+def test_the_terminal_list_names_this_runs_number_of_runs():
+    decided = [{"id": "C13", "verdict": "partially reproduced", "runs": 100}]
+    for runs, words in ((3, "at 3 runs: not reproduced"), (None, "this run: not reproduced")):
+        own = {"id": "C13", "verdict": "not reproduced", **({"runs": runs} if runs else {})}
+        assert evidence.terminal([own], decided) == f"C13    partially reproduced; {words}"
+    assert evidence.terminal([{"id": "C2", "verdict": "inconclusive", "runs": 3}], []) == "C2     inconclusive (3 runs)"
+
+
 def test_the_readme_block_is_the_rendered_one_if_there_is_one():
     from prlib.paper import reproduce
 

@@ -185,19 +185,19 @@ def readme_table(paper: list[dict], decided: list[dict] | None) -> str:
 
 def terminal(paper: list[dict], decided: list[dict] | None, width: int = 100) -> str:
     """The verdicts as a short list for a terminal, each line at most ``width`` columns:
-    the id, the 100-run verdict (and the reading it holds under), then the 10-run verdict
-    where it differs (on the next line, indented, where the line would be too long).  A
-    record the 100-run run has not is marked "(10 runs)"."""
+    the id, the 100-run verdict (and the reading it holds under), then this run's verdict
+    where it differs, with its number of runs (on the next line, indented, where the line
+    would be too long).  A record the 100-run run has not is marked with this run's runs."""
     by100 = {r["id"]: r for r in decided or []}
     out = []
     for r10 in paper:
         r = by100.get(r10["id"], r10)
         line = f"{r10['id']:<6} {r['verdict']}" + (f" ({r['reading']['label']})" if r.get("reading") else "")
-        more = ""
+        more, n = "", r10.get("runs")
         if r is r10:
-            more = "" if r10["verdict"] == "finding" else " (10 runs)"
+            more = "" if r10["verdict"] == "finding" else f" ({n} runs)" if n else ""
         elif r10["verdict"] != r["verdict"]:
-            more = f"; at 10 runs: {r10['verdict']}"
+            more = f"; at {n} runs: {r10['verdict']}" if n else f"; this run: {r10['verdict']}"
         if len(line + more) <= width:
             out.append(line + more)
         else:  # the 10-run verdict on a line of its own, under the verdict
