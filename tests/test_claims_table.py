@@ -118,6 +118,16 @@ def test_the_terminal_list_fits_in_100_columns_and_names_each_claim_once():
     assert [line.split()[0] for line in lines if not line.startswith(" ")] == [r["id"] for r in paper]
 
 
+def test_a_measurement_without_runs_says_it_is_the_same_at_100():
+    m = {"max_z": 2.85}
+    own = {"id": "C5", "verdict": "reproduced", "measured": m, "parts": []}
+    same = {"id": "C5", "verdict": "reproduced", "measured": dict(m), "parts": []}
+    assert evidence.verdict_line(own, same) == (
+        "C5: reproduced at 100 runs, as here: its measurement does not depend on the number of runs")
+    other = {**same, "measured": {"max_z": 3.1}}  # another measurement: not the same words
+    assert "does not depend" not in evidence.verdict_line(own, other)
+
+
 def test_the_terminal_list_names_this_runs_number_of_runs():
     decided = [{"id": "C13", "verdict": "partially reproduced", "runs": 100}]
     for runs, words in ((3, "at 3 runs: not reproduced"), (None, "this run: not reproduced")):
